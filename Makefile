@@ -1,0 +1,28 @@
+# The only commands a newcomer needs. Each target sets the project up first when needed
+# (`make setup` is quick when nothing changed).
+
+PYTHON ?= python3
+VENV := .venv
+ROS2 := $(VENV)/bin/ros2
+# Extra pytest arguments, e.g. `make test PYTEST_ARGS='-m "not slow"'`.
+PYTEST_ARGS ?=
+
+.PHONY: setup demo test lint lock clean
+
+setup:
+	@$(PYTHON) tools/bootstrap.py
+
+demo: setup
+	$(ROS2) run soccer_bringup demo
+
+lint: setup
+	$(VENV)/bin/ruff check .
+
+test: lint
+	$(VENV)/bin/python -m pytest $(PYTEST_ARGS)
+
+lock:
+	@$(PYTHON) tools/bootstrap.py --lock
+
+clean:
+	rm -rf $(VENV) ros_ws/build ros_ws/install ros_ws/log

@@ -1,0 +1,90 @@
+"""Child processes of a launcher, demo or test, always stopped in the end.
+
+Each starts in its own process group, its output copied with its name as a prefix, and is
+stopped with SIGINT, then SIGTERM, then SIGKILL.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Sequence
+from typing import TextIO
+
+_COLOURS = ('36', '33', '35', '32', '34', '31')
+
+
+class Child:
+    """One started process, its output copied line by line to a stream with a prefix."""
+
+    def __init__(self, name: str, cmd: Sequence[str], env: dict[str, str] | None = None,
+                 out: TextIO | None = sys.stdout, colour: bool | None = None,
+                 cwd: str | None = None) -> None:
+        self.name = name
+        self.cmd = list(cmd)
+        self.lines: list[str] = []
+        """Every line the process printed, kept for tests and failure reports."""
+        self._out = out
+        colour = out is not None and out.isatty() if colour is None else colour
+        code = _COLOURS[sum(name.encode()) % len(_COLOURS)]
+        self._prefix = f'\033[{code}m[{name}]\033[0m ' if colour else f'[{name}] '
+        self._lock = threading.Lock()
+        self.process = subprocess.Popen(
+            self.cmd, env=env, cwd=cwd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, bufsize=1, start_new_session=True)
+        self._reader = threading.Thread(target=self._copy_output, daemon=True)
+        self._reader.start()
+
+    def _copy_output(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            with self._lock:
+                self.lines.append(line.rstrip('\n'))
+            if self._out is not None:
+                self._out.write(self._prefix + line)
+                self._out.flush()
+
+    def output(self) -> str:
+        """Everything printed so far, as one string."""
+        with self._lock:
+            return '\n'.join(self.lines)
+
+    def poll(self) -> int | None:
+        """The exit code, or None while it runs."""
+        return self.process.poll()
+
+    def signal(self, sig: int) -> None:
+        """Send a signal to the child's whole process group (if it still runs)."""
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.process.pid, sig)
+
+    def stop(self, timeout: float = 5.0) -> int:
+        """Stop the process group: SIGINT, then SIGTERM, then SIGKILL; return the exit code."""
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if self.process.poll() is not None:
+                break
+            self.signal(sig)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                continue
+        if self.process.poll() is None:
+            self.signal(signal.SIGKILL)
+            self.process.wait()
+        else:
+            # The leader is gone; make sure nothing it started outlives it.
+            self.signal(signal.SIGKILL)
+        self._reader.join(timeout=2.0)
+        return self.process.returncode
+
+
+def stop_all(children: Sequence[Child], timeout: float = 5.0) -> dict[str, int]:
+    """Stop every child (all signalled before any is waited on); name -> exit code."""
+    for child in children:
+        if child.poll() is None:
+            child.signal(signal.SIGINT)
+    return {child.name: child.stop(timeout) for child in children}

@@ -1,0 +1,81 @@
+"""Shared test fixtures: ROS traffic on loopback, in a domain of each test's own.
+
+Child processes started through ``spawn`` are always stopped, even when a test fails.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+
+from soccer_bringup.cli.api.ament import apply_graph_defaults
+from soccer_bringup.processes import Child
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV_BIN = Path(sys.executable).parent
+ROS2 = str(VENV_BIN / 'ros2')
+
+# Discovery never leaves this machine, for the test process itself and everything it starts,
+# and uses the project's Fast DDS profile, as the ros2 command and the launcher do.
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+apply_graph_defaults(os.environ)
+_domains = itertools.count()
+
+
+def _next_domain() -> int:
+    """A ROS_DOMAIN_ID for one test: 100..199, spread by pid so parallel runs never meet."""
+    return 100 + (os.getpid() * 7 + next(_domains)) % 100
+
+
+@pytest.fixture
+def ros_domain() -> Iterator[int]:
+    """A domain of the test's own, also set for in-process nodes; restored afterwards."""
+    domain = _next_domain()
+    old = os.environ.get('ROS_DOMAIN_ID')
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    yield domain
+    if old is None:
+        os.environ.pop('ROS_DOMAIN_ID', None)
+    else:
+        os.environ['ROS_DOMAIN_ID'] = old
+
+
+@pytest.fixture
+def ros_env(ros_domain: int) -> dict[str, str]:
+    """Environment for child processes: loopback discovery and the test's domain."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(ros_domain)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+@pytest.fixture
+def spawn(ros_env: dict[str, str]) -> Iterator[Callable[..., Child]]:
+    """Start a child process in the test's domain; every child is stopped at teardown."""
+    children: list[Child] = []
+
+    def start(name: str, *cmd: str) -> Child:
+        child = Child(name, list(cmd), env=ros_env, out=None)
+        children.append(child)
+        return child
+
+    yield start
+    for child in children:
+        child.stop(timeout=5.0)
+
+
+def wait_until(condition: Callable[[], bool], timeout: float, interval: float = 0.05) -> bool:
+    """Poll ``condition`` until it holds or ``timeout`` seconds pass; return whether it held."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(interval)
+    return True

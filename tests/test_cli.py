@@ -1,0 +1,123 @@
+"""The project's ros2 subset, without a running graph: lookup, errors, hand-over, YAML."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from conftest import ROS2
+
+from soccer_bringup.cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
+from soccer_interfaces.msg import Command, LearnerStatus, Opponent, WorldModel
+
+
+def ros2(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([ROS2, *args], capture_output=True, text=True, timeout=60,
+                          env=env, cwd='/')
+
+
+def test_pkg_executables_lists_the_nodes_from_the_ament_index() -> None:
+    result = ros2('pkg', 'executables', 'sim_node')
+    assert result.returncode == 0
+    assert result.stdout.split('\n')[0] == 'sim_node sim_node'
+    full = ros2('pkg', 'executables', '--full-path', 'soccer_bringup').stdout.split()
+    assert all(Path(p).parent.name == 'soccer_bringup' and os.access(p, os.X_OK) for p in full)
+    assert {Path(p).name for p in full} >= {'demo'}
+
+
+def test_pkg_list_and_prefix() -> None:
+    names = ros2('pkg', 'list').stdout.split()
+    assert {'sim_node', 'worldmodel_node', 'learner_node', 'robot_bridge', 'soccer_bringup',
+            'soccer_interfaces', 'rclpy'} <= set(names)
+    prefix = ros2('pkg', 'prefix', 'soccer_interfaces').stdout.strip()
+    assert (Path(prefix) / 'share/soccer_interfaces/msg/WorldModel.msg').is_file()
+
+
+def test_unknown_package_and_executable() -> None:
+    result = ros2('run', 'no_such_pkg', 'x')
+    assert (result.returncode, result.stderr.strip()) == (1, "Package 'no_such_pkg' not found")
+    result = ros2('run', 'sim_node', 'no_such_exe')
+    assert (result.returncode, result.stderr.strip()) == (1, 'No executable found')
+    assert ros2('pkg', 'executables', 'no_such_pkg').returncode == 1
+
+
+def test_unknown_command_names_what_is_supported() -> None:
+    result = ros2('launch', 'x', 'y')
+    assert result.returncode == 2
+    assert "invalid choice: 'launch'" in result.stderr
+    assert 'supports: run, pkg, node, topic, param' in result.stderr
+
+
+def test_run_passes_arguments_through(tmp_path: Path) -> None:
+    """With --prefix, the executable and every argument after it reach the prefix command."""
+    result = ros2('run', '--prefix', 'echo', 'sim_node', 'sim_node', 'a', '--ros-args', '-p',
+                  'seed:=3', '-r', 'command:=cmd2')
+    assert result.returncode == 0
+    words = result.stdout.split()
+    assert Path(words[0]).name == 'sim_node'
+    assert words[1:] == ['a', '--ros-args', '-p', 'seed:=3', '-r', 'command:=cmd2']
+
+
+def test_hands_over_to_a_sourced_real_ros2(tmp_path: Path) -> None:
+    fake = tmp_path / 'ros2'
+    fake.write_text('#!/bin/sh\necho "real ros2: $*"\n')
+    fake.chmod(0o755)
+    env = dict(os.environ, PATH=f'{Path(ROS2).parent}:{tmp_path}:{os.environ["PATH"]}',
+               ROS_DISTRO='jazzy')
+    assert ros2('topic', 'list', env=env).stdout == 'real ros2: topic list\n'
+    env['SOCCER_ROS2_SUBSET'] = '1'
+    assert 'real ros2' not in ros2('pkg', 'list', env=env).stdout
+    del env['ROS_DISTRO'], env['SOCCER_ROS2_SUBSET']
+    assert 'real ros2' not in ros2('pkg', 'list', env=env).stdout
+
+
+def test_yaml_output_has_the_shape_of_ros2_topic_echo() -> None:
+    msg = Command(source='sim/learner', cycle=7, v=0.5, omega=-1.0, kick=True)
+    msg.header.frame_id = 'field'
+    assert to_yaml(msg) == (
+        'header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: field\n'
+        'source: sim/learner\ncycle: 7\nv: 0.5\nomega: -1.0\nkick: true\nsafety_stop: false\n')
+
+
+def test_yaml_of_sequences_and_truncation() -> None:
+    msg = WorldModel(opponents=[Opponent(id=i, x=float(i)) for i in range(3)])
+    text = to_yaml(msg, truncate_length=2)
+    assert 'opponents:\n- id: 0\n' in text
+    assert text.count('- id:') == 2 and "- '...'" in text
+    assert ("opponents: '<sequence type: soccer_interfaces/Opponent, length: 3>'"
+            in to_yaml(msg, no_arr=True))
+
+
+def test_fill_sets_nested_fields_and_names_bad_ones() -> None:
+    msg = Command()
+    fill(msg, parse_values('{v: 1, omega: 0.5, header: {frame_id: f}, kick: true}'))
+    assert (msg.v, msg.omega, msg.header.frame_id, msg.kick) == (1.0, 0.5, 'f', True)
+    with pytest.raises(MessageError, match="no field 'speed'"):
+        fill(msg, {'speed': 1.0})
+    with pytest.raises(MessageError, match="'v'"):
+        fill(msg, {'v': 'fast'})
+    with pytest.raises(MessageError, match=r'\[0, 255\]'):
+        fill(WorldModel(), {'last_episode_end': 300})
+    with pytest.raises(MessageError, match='true or false'):
+        fill(msg, {'kick': 1})
+    status = LearnerStatus()
+    fill(status, {'selector_q': [1, 2.5], 'skill_names': ['a', 'b']})
+    assert list(status.selector_q) == [1.0, 2.5]
+    world = WorldModel()
+    fill(world, {'opponents': [{'id': 2, 'x': 1.5}]})
+    assert (world.opponents[0].id, world.opponents[0].x) == (2, 1.5)
+    with pytest.raises(MessageError, match=r'opponents\[0\]\.z'):
+        fill(world, {'opponents': [{'z': 1}]})
+    with pytest.raises(MessageError, match='not valid YAML'):
+        parse_values('{v: [1')
+
+
+def test_import_type_forms_and_errors() -> None:
+    assert import_type('soccer_interfaces/msg/Command') is Command
+    assert import_type('soccer_interfaces/Command') is Command
+    with pytest.raises(MessageError, match='invalid or not installed'):
+        import_type('soccer_interfaces/msg/Nope')
+    with pytest.raises(MessageError, match='pkg/msg/Type'):
+        import_type('Command')

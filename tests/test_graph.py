@@ -1,0 +1,190 @@
+"""Processes started with ``ros2 run`` talk over DDS, and the ros2 subset sees and steers them.
+
+Each test runs in a ROS domain of its own with loopback-only discovery; every process is
+stopped at teardown, pass or fail.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import signal
+import subprocess
+import time
+from collections.abc import Callable
+
+import pytest
+import rclpy
+from conftest import ROS2, wait_until
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+from soccer_bringup.processes import Child
+from soccer_interfaces.msg import WorldModel
+from worldmodel_node.topics import STREAM_QOS, WORLD_MODEL
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+
+
+def ros2(env: dict[str, str], *args: str, timeout: float = 30.0) -> subprocess.CompletedProcess:
+    return subprocess.run([ROS2, *args], capture_output=True, text=True, env=env,
+                          timeout=timeout, cwd='/')
+
+
+def start_sim(spawn: Callable[..., Child], *ros_args: str) -> Child:
+    sim = spawn('sim_node', ROS2, 'run', 'sim_node', 'sim_node', '--ros-args', *ros_args)
+    assert wait_until(lambda: 'simulating' in sim.output(), 20.0), sim.output()
+    return sim
+
+
+class Listener:
+    """An in-test node that keeps every world model it receives."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(args=[], context=self.context)
+        self.node = Node('test_listener', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.models: list[WorldModel] = []
+        self.node.create_subscription(WorldModel, WORLD_MODEL, self.models.append, STREAM_QOS)
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float) -> bool:
+        """Spin until ``condition()`` holds or ``timeout`` seconds pass."""
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        return True
+
+    def close(self) -> None:
+        """Destroy the node and its context."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def listener(ros_domain: int) -> Listener:
+    listener = Listener()
+    yield listener
+    listener.close()
+
+
+def test_world_model_and_command_cross_between_processes(
+        spawn: Callable[..., Child], listener: Listener) -> None:
+    """sim_node publishes WorldModel; a second process's Command drives it forward."""
+    start_sim(spawn, '-p', 'seed:=2')
+    assert listener.spin_until(lambda: len(listener.models) >= 3, 20.0)
+    still = listener.models[-1]
+    assert still.source == 'sim/learner' and still.header.frame_id == 'field'
+    pub = spawn('pub', ROS2, 'topic', 'pub', '-r', '20', 'command',
+                'soccer_interfaces/msg/Command', '{v: 0.5, omega: 0.0}')
+    assert listener.spin_until(lambda: listener.models[-1].v > 0.49, 20.0), pub.output()
+    moving = listener.models[-1]
+    count = len(listener.models)
+    assert listener.spin_until(lambda: len(listener.models) >= count + 10, 5.0)
+    later = listener.models[-1]
+    # Ten cycles at 0.5 m/s along the heading: 0.5 m, unless a wall is in the way.
+    travelled = math.hypot(later.x - moving.x, later.y - moving.y)
+    heading = math.atan2(later.y - moving.y, later.x - moving.x)
+    assert travelled == pytest.approx(0.05 * (later.cycle - moving.cycle), rel=0.05)
+    assert math.remainder(heading - moving.theta, math.tau) == pytest.approx(0.0, abs=1e-6)
+    # Commands stop, so does the robot (command_timeout, 0.3 s of simulated time).
+    pub.stop()
+    assert listener.spin_until(lambda: listener.models[-1].v == 0.0, 5.0)
+
+
+def test_demo_closes_the_loop_between_two_ros2_run_processes(
+        ros_env: dict[str, str]) -> None:
+    """``ros2 run soccer_bringup demo`` answers sim_node's world models and reaches the ball."""
+    result = subprocess.run([ROS2, 'run', 'soccer_bringup', 'demo', '--seconds', '15',
+                             '--seed', '1'], capture_output=True, text=True, env=ros_env,
+                            timeout=90, cwd='/')
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = re.search(r'demo: (\d+) world models answered at ([\d.]+) Hz; ball reached (\d+)',
+                        result.stdout)
+    assert summary, result.stdout
+    answered, rate, reached = int(summary[1]), float(summary[2]), int(summary[3])
+    assert answered >= 120
+    assert rate == pytest.approx(10.0, rel=0.05)
+    assert reached >= 1
+
+
+def test_param_get_set_changes_a_running_node(
+        spawn: Callable[..., Child], ros_env: dict[str, str], listener: Listener) -> None:
+    start_sim(spawn)
+    assert ros2(ros_env, 'param', 'get', '/sim_node', 'real_time_factor').stdout == \
+        'Double value is: 1.0\n'
+    assert ros2(ros_env, 'param', 'get', 'sim_node', 'robot_name').stdout == \
+        'String value is: learner\n'
+    result = ros2(ros_env, 'param', 'set', '/sim_node', 'real_time_factor', '2.0')
+    assert (result.returncode, result.stdout) == (0, 'Set parameter successful\n')
+    assert ros2(ros_env, 'param', 'get', '/sim_node', 'real_time_factor').stdout == \
+        'Double value is: 2.0\n'
+    # The change takes effect: 20 cycles of simulated time per wall-clock second.
+    arrivals: list[tuple[float, int]] = []
+    listener.node.create_subscription(
+        WorldModel, WORLD_MODEL, lambda m: arrivals.append((time.monotonic(), m.cycle)),
+        STREAM_QOS)
+    assert listener.spin_until(lambda: len(arrivals) >= 2, 10.0)
+    listener.spin_until(lambda: arrivals[-1][0] - arrivals[0][0] > 4.0, 10.0)
+    settled = [a for a in arrivals if a[0] > arrivals[0][0] + 1.0]
+    (t0, c0), (t1, c1) = settled[0], settled[-1]
+    assert (c1 - c0) / (t1 - t0) == pytest.approx(20.0, rel=0.05)
+
+    refused = ros2(ros_env, 'param', 'set', '/sim_node', 'real_time_factor', '50.0')
+    assert refused.returncode == 1 and 'Setting parameter failed' in refused.stderr
+    assert 'out of range' in refused.stderr
+    read_only = ros2(ros_env, 'param', 'set', '/sim_node', 'seed', '4')
+    assert read_only.returncode == 1 and 'read-only' in read_only.stderr
+    listing = ros2(ros_env, 'param', 'list', '/sim_node').stdout.split('\n')
+    assert listing[0] == '/sim_node:' and '  real_time_factor' in listing
+    assert ros2(ros_env, 'param', 'get', '/nobody', 'x', '--timeout', '1').stderr == \
+        'Node not found\n'
+
+
+def test_parameters_pass_through_ros2_run(spawn: Callable[..., Child],
+                                          ros_env: dict[str, str]) -> None:
+    start_sim(spawn, '-p', 'seed:=7', '-p', 'robot_name:=alpha', '-r', '__node:=sim_alpha')
+    assert ros2(ros_env, 'param', 'get', '/sim_alpha', 'seed').stdout == 'Integer value is: 7\n'
+    echo = ros2(ros_env, 'topic', 'echo', 'world_model', '--once', '--field', 'source')
+    assert echo.stdout == 'sim/alpha\n---\n'
+
+
+def test_topic_hz_reports_ten_hertz(spawn: Callable[..., Child],
+                                    ros_env: dict[str, str]) -> None:
+    start_sim(spawn)
+    hz = spawn('hz', ROS2, 'topic', 'hz', 'world_model')
+    assert wait_until(lambda: hz.output().count('average rate') >= 6, 30.0), hz.output()
+    rates = [float(r) for r in re.findall(r'average rate: ([\d.]+)', hz.output())]
+    assert rates[-1] == pytest.approx(10.0, rel=0.05)
+    assert re.search(r'\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+', hz.output())
+
+
+def test_node_and_topic_list_and_echo(spawn: Callable[..., Child],
+                                      ros_env: dict[str, str]) -> None:
+    start_sim(spawn)
+    assert '/sim_node' in ros2(ros_env, 'node', 'list').stdout.split()
+    topics = ros2(ros_env, 'topic', 'list', '-t').stdout.split('\n')
+    assert '/world_model [soccer_interfaces/msg/WorldModel]' in topics
+    assert '/clock [rosgraph_msgs/msg/Clock]' in topics
+    assert '/command [soccer_interfaces/msg/Command]' in topics
+    echo = ros2(ros_env, 'topic', 'echo', '/world_model', '--once')
+    assert echo.returncode == 0
+    assert echo.stdout.startswith('header:\n  stamp:\n    sec: ')
+    assert '\nsource: sim/learner\n' in echo.stdout and echo.stdout.endswith('---\n')
+    missing = ros2(ros_env, 'topic', 'echo', '/nothing_here', '--spin-time', '1')
+    assert missing.returncode == 1
+    assert 'Could not determine the type for the passed topic' in missing.stderr
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_node_exits_cleanly_on_signals(spawn: Callable[..., Child], sig: int) -> None:
+    sim = start_sim(spawn)
+    sim.signal(sig)
+    sim.process.wait(timeout=10)
+    assert sim.poll() == 0, sim.output()
+    assert 'Traceback' not in sim.output()
