@@ -4,6 +4,8 @@
 PYTHON ?= python3
 VENV := .venv
 ROS2 := $(VENV)/bin/ros2
+# Keep DDS discovery on this machine unless told otherwise.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # Extra pytest arguments, e.g. `make test PYTEST_ARGS='-m "not slow"'`.
 PYTEST_ARGS ?=
 

@@ -7,6 +7,7 @@ nothing changed takes a few seconds. A failing step stops the run with that step
 error; nothing later runs on a half-made environment.
 
 Steps:
+  0. tools     check for cmake, a C/C++ compiler and make
   1. venv      create `.venv/` with the interpreter running this script
   2. deps      `pip install -r requirements.lock` (every package pinned)
   3. cmake     rewrite the build machine's paths baked into the ROS wheels' CMake exports
@@ -115,6 +116,21 @@ def clear_stamp(name: str) -> None:
     (STAMPS / name).unlink(missing_ok=True)
 
 
+REQUIRED_TOOLS = {
+    'cmake': 'cmake (Debian: apt-get install cmake)',
+    'cc': 'a C compiler (Debian: apt-get install gcc)',
+    'c++': 'a C++ compiler (Debian: apt-get install g++)',
+    'make': 'make (Debian: apt-get install make)',
+}
+
+
+def step_tools() -> None:
+    """Check for the machine's own build tools before anything is built with them."""
+    missing = [what for tool, what in REQUIRED_TOOLS.items() if shutil.which(tool) is None]
+    if missing:
+        raise StepError('tools: missing ' + '; '.join(missing))
+
+
 def step_venv() -> bool:
     """Create `.venv/` unless a working one is there. Returns True when it was created."""
     if venv_python().is_file():
@@ -213,7 +229,8 @@ def step_build(force: bool) -> bool:
     """colcon-build every package into the venv prefix. Returns True when it ran."""
     inputs = build_inputs()
     key = digest([*inputs, LOCK], extra=str(VENV))
-    if not force and stamp_matches('build', key):
+    # The symlinked packages point into the build directory: without it, build again.
+    if not force and stamp_matches('build', key) and (WORKSPACE / 'build').is_dir():
         return False
     print(f'[setup] build: colcon build of {len(PACKAGE_PATHS)} package paths into '
           f'{VENV.relative_to(ROOT)}', flush=True)
@@ -320,6 +337,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.lock:
             lock()
             return 0
+        step_tools()
         created = step_venv()
         ran_deps = step_deps(force=args.force or created)
         step_cmake()
