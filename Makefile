@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # Extra pytest arguments, e.g. `make test PYTEST_ARGS='-m "not slow"'`.
 PYTEST_ARGS ?=
 
-.PHONY: setup demo test lint lock clean
+.PHONY: setup demo test lint bench lock clean
 
 setup:
 	@$(PYTHON) tools/bootstrap.py
@@ -22,6 +22,9 @@ lint: setup
 
 test: lint
 	$(VENV)/bin/python -m pytest $(PYTEST_ARGS)
+
+bench: setup
+	$(ROS2) run sim_node bench
 
 lock:
 	@$(PYTHON) tools/bootstrap.py --lock

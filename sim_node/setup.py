@@ -21,6 +21,8 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_node = sim_node.node:main',
+            'bench = sim_node.bench:main',
+            'render = sim_node.render:main',
         ],
     },
 )

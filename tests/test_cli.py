@@ -21,7 +21,8 @@ def ros2(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedP
 def test_pkg_executables_lists_the_nodes_from_the_ament_index() -> None:
     result = ros2('pkg', 'executables', 'sim_node')
     assert result.returncode == 0
-    assert result.stdout.split('\n')[0] == 'sim_node sim_node'
+    assert set(result.stdout.splitlines()) == {'sim_node sim_node', 'sim_node bench',
+                                              'sim_node render'}
     full = ros2('pkg', 'executables', '--full-path', 'soccer_bringup').stdout.split()
     assert all(Path(p).parent.name == 'soccer_bringup' and os.access(p, os.X_OK) for p in full)
     assert {Path(p).name for p in full} >= {'demo'}

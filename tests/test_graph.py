@@ -75,42 +75,42 @@ def listener(ros_domain: int) -> Listener:
 
 def test_world_model_and_command_cross_between_processes(
         spawn: Callable[..., Child], listener: Listener) -> None:
-    """sim_node publishes WorldModel; a second process's Command drives it forward."""
-    start_sim(spawn, '-p', 'seed:=2')
+    """sim_node publishes WorldModel; a second process's Command turns the robot."""
+    start_sim(spawn, '-p', 'seed:=2', '-p', 'scenario:=approachBall')
     assert listener.spin_until(lambda: len(listener.models) >= 3, 20.0)
     still = listener.models[-1]
     assert still.source == 'sim/learner' and still.header.frame_id == 'field'
     pub = spawn('pub', ROS2, 'topic', 'pub', '-r', '20', 'command',
-                'soccer_interfaces/msg/Command', '{v: 0.5, omega: 0.0}')
-    assert listener.spin_until(lambda: listener.models[-1].v > 0.49, 20.0), pub.output()
-    moving = listener.models[-1]
+                'soccer_interfaces/msg/Command', '{v: 0.0, omega: 1.0}')
+    assert listener.spin_until(lambda: listener.models[-1].omega > 0.8, 20.0), pub.output()
+    turning = listener.models[-1]
     count = len(listener.models)
     assert listener.spin_until(lambda: len(listener.models) >= count + 10, 5.0)
     later = listener.models[-1]
-    # Ten cycles at 0.5 m/s along the heading: 0.5 m, unless a wall is in the way.
-    travelled = math.hypot(later.x - moving.x, later.y - moving.y)
-    heading = math.atan2(later.y - moving.y, later.x - moving.x)
-    assert travelled == pytest.approx(0.05 * (later.cycle - moving.cycle), rel=0.05)
-    assert math.remainder(heading - moving.theta, math.tau) == pytest.approx(0.0, abs=1e-6)
+    # 1 rad/s on the spot: 0.1 rad per cycle (the heading's noise is 1.5 degrees).
+    turned = math.remainder(later.theta - turning.theta, math.tau)
+    assert turned == pytest.approx(0.1 * (later.cycle - turning.cycle), abs=0.1)
+    assert math.hypot(later.x - turning.x, later.y - turning.y) < 0.2
     # Commands stop, so does the robot (command_timeout, 0.3 s of simulated time).
     pub.stop()
-    assert listener.spin_until(lambda: listener.models[-1].v == 0.0, 5.0)
+    assert listener.spin_until(lambda: abs(listener.models[-1].omega) < 0.2, 5.0)
 
 
 def test_demo_closes_the_loop_between_two_ros2_run_processes(
         ros_env: dict[str, str]) -> None:
-    """``ros2 run soccer_bringup demo`` answers sim_node's world models and reaches the ball."""
-    result = subprocess.run([ROS2, 'run', 'soccer_bringup', 'demo', '--seconds', '15',
+    """``ros2 run soccer_bringup demo``: the hand-coded player scores over ROS in lockstep."""
+    result = subprocess.run([ROS2, 'run', 'soccer_bringup', 'demo', '--episodes', '3',
                              '--seed', '1'], capture_output=True, text=True, env=ros_env,
-                            timeout=90, cwd='/')
+                            timeout=120, cwd='/')
     assert result.returncode == 0, result.stdout + result.stderr
-    summary = re.search(r'demo: (\d+) world models answered at ([\d.]+) Hz; ball reached (\d+)',
+    summary = re.search(r'demo: (\d+) episodes, (\d+) goals; (\d+) world models answered',
                         result.stdout)
     assert summary, result.stdout
-    answered, rate, reached = int(summary[1]), float(summary[2]), int(summary[3])
-    assert answered >= 120
-    assert rate == pytest.approx(10.0, rel=0.05)
-    assert reached >= 1
+    episodes, goals, answered = (int(g) for g in summary.groups())
+    assert episodes == 3 and goals >= 2
+    assert answered > 100
+    assert len(re.findall(r'^episode +\d+ +GOAL_FOR', result.stdout, re.MULTILINE)) == goals
+    assert 'no command for cycle' not in result.stdout
 
 
 def test_param_get_set_changes_a_running_node(

@@ -75,13 +75,11 @@ def test_world_model_dataclass_round_trips_exactly() -> None:
         last_episode_end=EpisodeEnd.GOAL_FOR, x=-1.25, y=0.5, theta=math.pi, v=0.3,
         omega=-1.1, stalled=True, ball_in_fingers=True, kick_ready=True, ball_visible=True,
         ball_x=1.0 / 3.0, ball_y=-2.0, ball_vx=0.1, ball_vy=0.2,
-        opponents=[Opponent(id=3, role=OpponentRole.GOALKEEPER, x=4.0, y=0.1, theta=math.nan,
+        opponents=[Opponent(id=3, role=OpponentRole.GOALKEEPER, x=4.0, y=0.1, theta=-3.0,
                             vx=0.0, vy=0.0)],
         goals_for=2, goals_against=1)
     wire = serialize_message(world_model_to_msg(model))
     back = world_model_from_msg(deserialize_message(wire, WorldModel))
-    assert math.isnan(back.opponents[0].theta)
-    back.opponents[0].theta = model.opponents[0].theta = 0.0
     assert back.stamp == pytest.approx(model.stamp, abs=1e-9)
     back.stamp = model.stamp
     assert back == model

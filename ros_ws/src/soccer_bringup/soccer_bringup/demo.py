@@ -1,135 +1,104 @@
-"""``make demo`` until the learner's graph lands: sim_node driven over ROS by a ball chaser.
+"""``make demo`` until the learner's graph lands: the hand-coded player plays over ROS.
 
-The simulator runs in a process of its own; this process answers its world models with
-commands of a ball-chasing controller and prints one line per second.
+It drives the simulated robot against the static goalkeeper, one line per episode.
 
-It shows the foundation working end to end: ``ros2 run`` starts ``sim_node``, its
-``world_model`` messages cross to this process at 10 Hz, each answered by a ``Command`` naming
-the cycle it answers; each time the robot reaches the ball, the simulator's reset service starts
-a new episode.
+``sim_node`` runs in a process of its own (lockstep mode); this process answers each of its
+world models with the hand-coded player's command for that cycle, so world models and commands
+cross between the two processes at the graph's pace.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
+from collections import Counter
 
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
+from sim_node.config import CYCLE_DT, RobotConfig
+from sim_node.handcoded import HandCodedPlayer
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import Command, WorldModel
-from soccer_interfaces.srv import ResetEpisode
+from worldmodel_node.field import FieldConfig
+from worldmodel_node.model import EpisodeEnd
+from worldmodel_node.msgconv import world_model_from_msg
 from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_MODEL
-
-REACHED = 0.45
-"""Centre distance at which the ball counts as reached, metres (robot radius + ball + margin)."""
-
-
-GIVE_UP = 30.0
-"""Simulated seconds after which an episode whose ball was not reached is reset."""
-
-
-def chase(model: WorldModel) -> tuple[float, float]:
-    """Command (m/s, rad/s) towards a seen ball.
-
-    An unseen ball is searched for from the centre spot, where most of the field is in range:
-    drive there, then turn on the spot.
-    """
-    if model.ball_visible:
-        dx, dy = model.ball_x - model.x, model.ball_y - model.y
-    else:
-        dx, dy = -model.x, -model.y
-        if math.hypot(dx, dy) < 1.0:
-            return 0.0, 1.5
-    angle = math.remainder(math.atan2(dy, dx) - model.theta, math.tau)
-    v = 0.8 * max(0.0, math.cos(angle)) * min(1.0, math.hypot(dx, dy))
-    return v, 2.5 * angle
 
 
 class Driver:
-    """Answers each world model with a command and counts the balls reached."""
+    """Answers each world model with the hand-coded player's command; keeps episode results."""
 
     def __init__(self, node: Node) -> None:
-        self.node = node
+        self.player = HandCodedPlayer(FieldConfig(), RobotConfig())
         self.cycles = 0
-        self.reached = 0
         self.first_arrival: float | None = None
-        self.last: WorldModel | None = None
-        self._episode_start = 0.0
-        self.episode_times: list[float] = []
+        self.episodes: list[tuple[int, str, int, Counter]] = []
+        """Finished episodes: (episode, how it ended, cycles, skill counts)."""
+        self._episode = 0
+        self._cycles_in_episode = 0
+        self._skills: Counter = Counter()
         self._pub = node.create_publisher(Command, COMMAND, COMMAND_QOS)
-        self._reset = node.create_client(ResetEpisode, '/sim_node/reset')
-        self._resetting = False
         node.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
 
-    def _on_world_model(self, model: WorldModel) -> None:
+    def _on_world_model(self, msg: WorldModel) -> None:
         self.cycles += 1
         self.first_arrival = self.first_arrival or time.monotonic()
-        stamp = model.header.stamp.sec + model.header.stamp.nanosec * 1e-9
-        if self.last is not None and model.episode != self.last.episode:
-            self._episode_start = stamp
-            self._resetting = False
-        self.last = model
-        v, omega = chase(model)
-        self._pub.publish(Command(header=model.header, source=model.source, cycle=model.cycle,
-                                  v=v, omega=omega))
-        dist = math.hypot(model.ball_x - model.x, model.ball_y - model.y)
-        if self._resetting:
-            return
-        if model.ball_visible and dist < REACHED:
-            self.reached += 1
-            self.episode_times.append(stamp - self._episode_start)
-        elif stamp - self._episode_start < GIVE_UP:
-            return
-        self._resetting = True
-        self._reset.call_async(ResetEpisode.Request())
+        if msg.episode != self._episode:
+            if self._episode and msg.last_episode_end != EpisodeEnd.NONE:
+                self.episodes.append((self._episode, EpisodeEnd(msg.last_episode_end).name,
+                                      self._cycles_in_episode, self._skills))
+            self._episode, self._cycles_in_episode, self._skills = msg.episode, 0, Counter()
+        v, omega, kick = self.player(world_model_from_msg(msg))
+        self._skills[self.player.skill] += 1
+        self._cycles_in_episode += 1
+        self._pub.publish(Command(header=msg.header, source=msg.source, cycle=msg.cycle,
+                                  v=v, omega=omega, kick=kick))
 
 
-def _status(driver: Driver) -> str:
-    m = driver.last
-    if m is None:
-        return 'waiting for world_model ...'
-    ball = (f'ball at {math.hypot(m.ball_x - m.x, m.ball_y - m.y):4.2f} m'
-            if m.ball_visible else 'ball not in view  ')
-    return (f't={m.header.stamp.sec:4d} s  episode {m.episode:3d}  robot ({m.x:+5.2f}, '
-            f'{m.y:+5.2f}) {math.degrees(m.theta):+7.1f} deg  {ball}  '
-            f'reached {driver.reached}')
+def _episode_line(episode: int, end: str, cycles: int, skills: Counter) -> str:
+    total = max(1, sum(skills.values()))
+    shares = '  '.join(f'{name} {100 * n / total:3.0f}%' for name, n in skills.most_common(3))
+    return f'episode {episode:3d}  {end:12s} after {cycles * CYCLE_DT:5.1f} s   {shares}'
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the demo for a number of seconds; exit 1 when the simulator failed or never spoke."""
+    """Run the demo for a number of episodes; exit 1 when the simulator failed or never spoke."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--seconds', type=float, default=30.0, help='how long to run (wall clock)')
+    parser.add_argument('--episodes', type=int, default=10, help='episodes to play')
     parser.add_argument('--seed', type=int, default=1, help='seed of the simulated world')
+    parser.add_argument('--scenario', default='goalkeeper', help='sim_node scenario')
+    parser.add_argument('--timeout', type=float, default=300.0,
+                        help='give up after this many wall-clock seconds')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    if args.seconds <= 0:
-        parser.error('--seconds must be positive')
+    if args.episodes <= 0:
+        parser.error('--episodes must be positive')
 
     ros2 = os.path.join(os.path.dirname(sys.executable), 'ros2')
     sim = Child('sim_node', [ros2, 'run', 'sim_node', 'sim_node', '--ros-args',
-                             '-p', f'seed:={args.seed}'])
+                             '-p', f'seed:={args.seed}', '-p', 'mode:=lockstep',
+                             '-p', f'scenario:={args.scenario}'])
     context = Context()
     rclpy.init(args=[], context=context)
     node = Node('demo_driver', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     driver = Driver(node)
-    print(f'demo: sim_node (seed {args.seed}) driven by a ball-chasing controller for '
-          f'{args.seconds:g} s; Ctrl-C stops it', flush=True)
+    print(f'demo: the hand-coded player drives sim_node ({args.scenario}, seed {args.seed}, '
+          f'lockstep) over ROS for {args.episodes} episodes; Ctrl-C stops it', flush=True)
     start = time.monotonic()
-    next_print = start + 1.0
+    printed = 0
     try:
-        while time.monotonic() - start < args.seconds and sim.poll() is None:
+        while (len(driver.episodes) < args.episodes and sim.poll() is None
+               and time.monotonic() - start < args.timeout):
             executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() >= next_print:
-                print(_status(driver), flush=True)
-                next_print += 1.0
+            for result in driver.episodes[printed:]:
+                print(_episode_line(*result), flush=True)
+            printed = len(driver.episodes)
     except KeyboardInterrupt:
         pass
     finally:
@@ -142,11 +111,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f'demo: FAILED: sim_node exited with {code}' if failed
               else 'demo: FAILED: no world_model arrived', file=sys.stderr)
         return 1
-    rate = driver.cycles / max(1e-9, time.monotonic() - driver.first_arrival)
-    mean = (f', {sum(driver.episode_times) / len(driver.episode_times):.1f} s of sim time each'
-            if driver.episode_times else '')
-    print(f'demo: {driver.cycles} world models answered at {rate:.1f} Hz; ball reached '
-          f'{driver.reached} times{mean}; sim_node stopped cleanly (exit {code})')
+    wall = max(1e-9, time.monotonic() - driver.first_arrival)
+    goals = sum(1 for e in driver.episodes if e[1] == 'GOAL_FOR')
+    print(f'demo: {len(driver.episodes)} episodes, {goals} goals; {driver.cycles} world models '
+          f'answered at {driver.cycles / wall:.0f} cycles/s '
+          f'({driver.cycles * CYCLE_DT / wall:.0f}x real time); '
+          f'sim_node stopped cleanly (exit {code})')
     return 0
 
 

@@ -8,6 +8,6 @@ uint8 id          # the source's track id of this opponent; stable while it stay
 uint8 role        # one of ROLE_*; ROLE_UNKNOWN when the source cannot tell
 float64 x         # position, metres, field frame
 float64 y         # position, metres, field frame
-float64 theta     # heading, radians in (-pi, pi], counter-clockwise from +x; NaN when unknown
+float64 theta     # heading, radians in (-pi, pi], counter-clockwise from +x, as the source estimates it
 float64 vx        # velocity, metres per second, field frame
 float64 vy        # velocity, metres per second, field frame

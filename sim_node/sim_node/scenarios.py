@@ -1,0 +1,210 @@
+"""Scenarios: how an episode starts.
+
+Each places the learner, the ball and any opponents from the world's seeded generator, and sets
+the episode's time limit.
+
+One static training scenario per skill (the paper pre-trains skills alone in simple
+situations), the game against a static goalkeeper, and the game against the hand-coded player.
+An episode ends with a goal for, a goal against, or the timeout (the world reports which).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from sim_node.handcoded import HandCodedPlayer
+from sim_node.perception import in_view
+from sim_node.world import World
+from worldmodel_node.model import EpisodeEnd, OpponentRole, WorldModel
+
+_MAX_TRIES = 1000
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named way to start an episode."""
+
+    name: str
+    description: str
+    timeout: float
+    """Simulated seconds until the episode ends by timeout."""
+    place: Callable[[World], None]
+    """Puts everything on the field, drawing only from ``world.rng``."""
+
+
+def _uniform(world: World, low: float, high: float) -> float:
+    return float(world.rng.uniform(low, high))
+
+
+def _free_pose(world: World, x_range: tuple[float, float],
+               keep_clear: list[tuple[float, float, float]],
+               theta: float | None = None) -> tuple[float, float, float]:
+    """A robot pose inside ``x_range`` whose footprint keeps clear of (x, y, radius) circles."""
+    f, r = world.config.field, world.config.robot.radius
+    for _ in range(_MAX_TRIES):
+        x = _uniform(world, max(x_range[0], -f.half_length + r),
+                     min(x_range[1], f.half_length - r))
+        y = _uniform(world, -f.half_width + r, f.half_width - r)
+        if all(math.hypot(x - cx, y - cy) > r + cr for cx, cy, cr in keep_clear):
+            return x, y, _uniform(world, -math.pi, math.pi) if theta is None else theta
+    raise RuntimeError(f'no free pose in x {x_range} after {_MAX_TRIES} tries')
+
+
+def _ball_spot(world: World, x_range: tuple[float, float]) -> tuple[float, float]:
+    f, margin = world.config.field, world.config.ball.radius + 0.05
+    return (_uniform(world, max(x_range[0], -f.half_length + margin),
+                     min(x_range[1], f.half_length - margin)),
+            _uniform(world, -f.half_width + margin, f.half_width - margin))
+
+
+def _goal_angle(world: World, x: float, y: float) -> float:
+    return math.atan2(-y, world.config.field.half_length - x)
+
+
+def _ball_with_learner(world: World, x_range: tuple[float, float],
+                       heading: Callable[[float, float], float]) -> None:
+    """Learner somewhere in ``x_range`` with the ball between its fingers."""
+    x, y, _ = _free_pose(world, x_range, [], theta=0.0)
+    world.place_robot(world.learner, x, y, heading(x, y))
+    world.place_ball(*world.ball_in_front(world.learner))
+
+
+def _place_goalkeeper(world: World) -> tuple[float, float, float]:
+    o = world.config.opponents
+    x, y = _uniform(world, *o.goalkeeper_x), _uniform(world, *o.goalkeeper_y)
+    keeper = world.add_opponent(OpponentRole.GOALKEEPER)
+    world.place_robot(keeper, x, y, math.pi)
+    return x, y, world.config.robot.radius
+
+
+def approach_ball(world: World) -> None:
+    """A still ball in view, 0.8 to 4 m ahead of the learner."""
+    s = world.config.sensor
+    for _ in range(_MAX_TRIES):
+        bx, by = _ball_spot(world, (-4.5, 4.5))
+        x, y, theta = _free_pose(world, (-4.5, 4.5), [(bx, by, 0.8)])
+        if (in_view(x, y, theta, bx, by, s.ball_fov * 0.8, min(4.0, s.ball_range))):
+            world.place_robot(world.learner, x, y, theta)
+            world.place_ball(bx, by)
+            return
+    raise RuntimeError('approachBall: no placement with the ball in view')
+
+
+def search_ball(world: World) -> None:
+    """A still ball out of the camera's view."""
+    s = world.config.sensor
+    for _ in range(_MAX_TRIES):
+        bx, by = _ball_spot(world, (-4.5, 4.5))
+        x, y, theta = _free_pose(world, (-4.5, 4.5), [(bx, by, 0.5)])
+        if not in_view(x, y, theta, bx, by, s.ball_fov, s.ball_range):
+            world.place_robot(world.learner, x, y, theta)
+            world.place_ball(bx, by)
+            return
+    raise RuntimeError('searchBall: no placement with the ball out of view')
+
+
+def turn_ball(world: World) -> None:
+    """Ball between the fingers, the learner facing more than 90 degrees away from the goal."""
+    def heading(x: float, y: float) -> float:
+        offset = _uniform(world, math.pi / 2, math.pi) * (1 if world.rng.random() < 0.5 else -1)
+        return _goal_angle(world, x, y) + offset
+    _ball_with_learner(world, (-2.0, 2.5), heading)
+
+
+def dribble_ball(world: World) -> None:
+    """Ball between the fingers, 3.5 to 6.5 m from the goal, facing it within 30 degrees.
+
+    The target is shooting distance (3 m) of the goal.
+    """
+    def heading(x: float, y: float) -> float:
+        return _goal_angle(world, x, y) + _uniform(world, -math.pi / 6, math.pi / 6)
+    _ball_with_learner(world, (-2.0, 1.0), heading)
+
+
+def shoot_goal(world: World) -> None:
+    """Ball between the fingers 1.5 to 3 m in front of the goal, a static goalkeeper in it."""
+    keeper = _place_goalkeeper(world)
+    f = world.config.field
+    for _ in range(_MAX_TRIES):
+        dist, bearing = _uniform(world, 1.5, 3.0), _uniform(world, -0.6, 0.6)
+        x, y = f.half_length - dist * math.cos(bearing), -dist * math.sin(bearing)
+        if math.hypot(x - keeper[0], y - keeper[1]) > 2 * keeper[2] + 0.3:
+            theta = _goal_angle(world, x, y) + _uniform(world, -math.pi / 4, math.pi / 4)
+            world.place_robot(world.learner, x, y, theta)
+            world.place_ball(*world.ball_in_front(world.learner))
+            return
+    raise RuntimeError('shootGoal: no placement clear of the goalkeeper')
+
+
+def shoot_away(world: World) -> None:
+    """Ball between the fingers near the own goal, any heading: clear it."""
+    _ball_with_learner(world, (-4.2, -2.8), lambda x, y: _uniform(world, -math.pi, math.pi))
+
+
+def free_from_stall(world: World) -> None:
+    """The learner pressed against a side wall, facing it."""
+    f, rc = world.config.field, world.config.robot
+    side = 1.0 if world.rng.random() < 0.5 else -1.0
+    theta = side * math.pi / 2 + _uniform(world, -0.3, 0.3)
+    tip, outer = rc.front + rc.finger_length, rc.cavity_width / 2 + rc.finger_width
+    corners = [(rc.front, rc.width / 2), (-rc.front, rc.width / 2), (tip, outer)]
+    # How far the footprint reaches towards the wall, so that it just touches it.
+    reach = max(side * (cx * math.sin(theta) + sy * cy * math.cos(theta))
+                for cx, cy in corners for sy in (1.0, -1.0))
+    x = _uniform(world, -f.half_length + 1.0, f.half_length - 1.0)
+    world.place_robot(world.learner, x, side * (f.half_width - reach - 0.005), theta)
+    bx, by = _ball_spot(world, (-4.0, 4.0))
+    world.place_ball(bx, -side * abs(by))
+
+
+def goalkeeper_game(world: World) -> None:
+    """A static goalkeeper anywhere in front of its goal; learner and ball anywhere."""
+    keeper = _place_goalkeeper(world)
+    bx, by = _ball_spot(world, (-4.0, 3.0))
+    x, y, theta = _free_pose(world, (-4.5, 3.5), [keeper, (bx, by, 0.3)])
+    world.place_robot(world.learner, x, y, theta)
+    world.place_ball(bx, by)
+
+
+def handcoded_game(world: World) -> None:
+    """The hand-coded player (slowed by its speed factor) against the learner.
+
+    Learner and ball in the learner's half, the player in its own.
+    """
+    o, f = world.config.opponents, world.config.field
+    player = world.add_opponent(OpponentRole.FIELD_PLAYER,
+                                controller=HandCodedPlayer(f, world.config.robot),
+                                speed_factor=o.player_speed_factor)
+    bx, by = _ball_spot(world, (-4.0, -0.5))
+    x, y, theta = _free_pose(world, (-4.2, 0.0), [(bx, by, 0.3)])
+    world.place_robot(world.learner, x, y, theta)
+    world.place_ball(bx, by)
+    px, py, ptheta = _free_pose(world, (1.0, 4.2), [(x, y, world.config.robot.radius)])
+    world.place_robot(player, px, py, ptheta)
+
+
+SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
+    Scenario('approachBall', 'approach a still ball in view', 20.0, approach_ball),
+    Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
+    Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
+    Scenario('dribbleBall', 'dribble the ball to shooting distance', 25.0, dribble_ball),
+    Scenario('shootGoal', 'shoot past a static goalkeeper', 15.0, shoot_goal),
+    Scenario('shootAway', 'clear the ball away from the own goal', 15.0, shoot_away),
+    Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),
+    Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
+    Scenario('handcoded', 'game against the hand-coded player', 60.0, handcoded_game),
+)}
+"""Every scenario by name."""
+
+
+def reset(world: World, name: str, reason: EpisodeEnd = EpisodeEnd.RESET) -> WorldModel:
+    """Start a new episode of a scenario in a world; the first world model of it."""
+    if name not in SCENARIOS:
+        raise ValueError(f'unknown scenario {name!r}; known: {", ".join(SCENARIOS)}')
+    scenario = SCENARIOS[name]
+    world.clear_opponents()
+    scenario.place(world)
+    world.episode_timeout = scenario.timeout
+    return world.start_episode(reason)

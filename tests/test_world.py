@@ -1,0 +1,342 @@
+"""The simulated world's physics, perception and seeding: properties, not that code runs."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import Counter
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim_node.config import (
+    CYCLE_DT,
+    NORMAL_KICKER,
+    STRONG_KICKER,
+    RobotConfig,
+    SensorConfig,
+    WorldConfig,
+)
+from sim_node.drive import clamp_command, drive_velocities
+from sim_node.handcoded import HandCodedPlayer
+from sim_node.perception import in_view
+from sim_node.scenarios import SCENARIOS, reset
+from sim_node.world import World
+from worldmodel_node.geometry import egocentric, wrap_angle
+from worldmodel_node.model import EpisodeEnd
+
+
+def empty_world(seed: int = 0, **config: object) -> World:
+    """A world with the ball far away and the learner at the centre spot, facing +x."""
+    world = World(WorldConfig(**config), seed=seed)
+    world.place_robot(world.learner, 0.0, 0.0, 0.0)
+    world.place_ball(-3.5, 2.0)
+    world.start_episode()
+    return world
+
+
+# --- drive ---------------------------------------------------------------------------------
+
+def test_commanded_arc_for_two_seconds() -> None:
+    """(v, omega) = (0.5 m/s, 0.5 rad/s) for 2 s: the arc of the ramped velocities, to 1 mm."""
+    world = empty_world()
+    for _ in range(20):
+        world.step(0.5, 0.5)
+    x = y = theta = v = omega = 0.0
+    for _ in range(20):  # the reference: the drive model's velocities, integrated finely
+        v, omega = drive_velocities(v, omega, 0.5, 0.5, CYCLE_DT, world.config.robot)
+        for _ in range(1000):
+            x += v * math.cos(theta) * CYCLE_DT / 1000
+            y += v * math.sin(theta) * CYCLE_DT / 1000
+            theta += omega * CYCLE_DT / 1000
+    end = world.learner.pose
+    assert end[:2] == pytest.approx((x, y), abs=1e-3)
+    assert end[2] == pytest.approx(1.0, abs=1e-9)
+    # And near the ideal circle of radius 1 m: the acceleration limits cost a few centimetres.
+    assert math.hypot(end[0] - math.sin(1.0), end[1] - (1.0 - math.cos(1.0))) < 0.06
+
+
+def test_speed_and_acceleration_limits() -> None:
+    robot = RobotConfig()
+    assert drive_velocities(0.0, 0.0, 5.0, 50.0, CYCLE_DT, robot) == pytest.approx(
+        (robot.max_accel * CYCLE_DT, robot.max_alpha * CYCLE_DT))
+    assert clamp_command(-9.0, 9.0, robot) == (-robot.max_v, robot.max_omega)
+    assert clamp_command(0.9, 0.0, robot, speed_factor=1 / 3) == (pytest.approx(1 / 3), 0.0)
+    world = empty_world()
+    for _ in range(20):
+        model = world.step(5.0, 0.0)
+    assert world.learner.measured_v == pytest.approx(robot.max_v, rel=1e-6)
+    assert model.v == pytest.approx(robot.max_v, abs=0.2)  # with measurement noise
+
+
+def test_pushing_a_wall_is_a_stall_and_backing_off_is_not() -> None:
+    world = World(seed=1)
+    reset(world, 'freeFromStall')
+    stalls = [world.step(0.8, 0.0).stalled for _ in range(10)]
+    assert all(stalls[-4:])  # pressed at an angle, it first turns along the wall
+    x, y, _ = world.learner.pose
+    assert world.config.field.inside(x, y)
+    for _ in range(5):
+        model = world.step(-0.5, 0.0)
+    assert not model.stalled
+
+
+# --- kicker --------------------------------------------------------------------------------
+
+def kick_samples(kicker: object, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    """Ball speed (m/s) and direction (rad) right after n kicks from the same placement."""
+    world = World(WorldConfig(kicker=kicker), seed=7)
+    speeds, directions = [], []
+    for _ in range(n):
+        world.place_robot(world.learner, -1.0, 0.0, 0.0)
+        world.place_ball(*world.ball_in_front(world.learner))
+        world.start_episode()
+        assert world.observe().ball_in_fingers and world.observe().kick_ready
+        world.step(0.0, 0.0, kick=True)
+        vx, vy = world.ball.velocity
+        speeds.append(math.hypot(vx, vy))
+        directions.append(math.atan2(vy, vx))
+    return np.array(speeds), np.array(directions)
+
+
+def test_strong_kicker_is_faster_and_less_precise() -> None:
+    normal_speed, normal_dir = kick_samples(NORMAL_KICKER)
+    strong_speed, strong_dir = kick_samples(STRONG_KICKER)
+    assert normal_speed.min() > 1.5
+    assert strong_speed.mean() > 1.5 * normal_speed.mean()
+    assert strong_dir.std() > 2.5 * normal_dir.std()
+    assert abs(normal_dir.mean()) < 0.01
+
+
+def test_kick_needs_the_ball_in_reach_and_a_charged_kicker() -> None:
+    world = empty_world()
+    world.step(0.0, 0.0, kick=True)  # fires with nothing in reach: the ball stays still
+    assert tuple(world.ball.velocity) == (0.0, 0.0)
+    world.place_ball(*world.ball_in_front(world.learner))
+    model = world.step(0.0, 0.0, kick=True)  # still recharging
+    assert not model.kick_ready
+    assert math.hypot(*world.ball.velocity) < 0.5
+    for _ in range(round(NORMAL_KICKER.recharge / CYCLE_DT)):
+        world.step(0.0, 0.0)
+    assert world.observe().kick_ready
+    world.step(0.0, 0.0, kick=True)
+    assert math.hypot(*world.ball.velocity) > 1.5
+
+
+def test_a_kicked_ball_slows_down_and_stops() -> None:
+    world = empty_world()
+    world.place_ball(0.0, -1.0, 2.0, 0.0)
+    speeds = []
+    for _ in range(100):
+        world.step(0.0, 0.0)
+        speeds.append(math.hypot(*world.ball.velocity))
+    assert all(b <= a + 1e-12 for a, b in itertools.pairwise(speeds))
+    assert speeds[-1] == 0.0
+
+
+# --- fingers -------------------------------------------------------------------------------
+
+def dribbling_world() -> World:
+    world = World(seed=2)
+    world.place_robot(world.learner, -3.0, 0.0, 0.0)
+    world.place_ball(*world.ball_in_front(world.learner))
+    world.start_episode()
+    return world
+
+
+def test_dribbled_ball_stays_in_the_fingers_on_a_straight_run() -> None:
+    world = dribbling_world()
+    held = [world.step(0.6, 0.0).ball_in_fingers for _ in range(40)]
+    assert all(held)
+    assert world.learner.pose[0] > -0.9  # it went somewhere: more than 2 m
+
+
+def test_dribbled_ball_is_lost_on_a_sharp_turn() -> None:
+    world = dribbling_world()
+    for _ in range(10):
+        world.step(0.6, 0.0)
+    held = [world.step(0.6, math.pi).ball_in_fingers for _ in range(10)]
+    assert not held[-1]
+    gentle = dribbling_world()
+    for _ in range(10):
+        gentle.step(0.6, 0.0)
+    assert all(gentle.step(0.6, 0.3).ball_in_fingers for _ in range(10))
+
+
+# --- goals and walls -------------------------------------------------------------------------
+
+def roll(world: World, x: float, y: float, vx: float, vy: float, cycles: int = 100) -> None:
+    world.place_ball(x, y, vx, vy)
+    for _ in range(cycles):
+        world.step(0.0, 0.0)
+
+
+def test_goal_counted_exactly_once_between_the_posts() -> None:
+    world = empty_world()
+    roll(world, 3.0, 0.3, 3.0, 0.0)
+    assert (world.goals_for, world.goals_against, world.done) == (1, 0, EpisodeEnd.GOAL_FOR)
+    assert world.ball.position.x > world.config.field.half_length  # the net held it
+    world = empty_world()
+    roll(world, -3.0, -0.5, -3.0, 0.0)
+    assert (world.goals_for, world.goals_against, world.done) == (0, 1, EpisodeEnd.GOAL_AGAINST)
+
+
+@pytest.mark.parametrize('y', [1.0 + 0.12, -1.2, 2.0])
+def test_no_goal_beside_a_post(y: float) -> None:
+    world = empty_world()
+    roll(world, 3.0, y, 3.0, 0.0)
+    assert world.goals_for == 0 and world.done is None
+    assert world.ball.position.x < world.config.field.half_length  # it bounced back
+
+
+def test_ball_never_leaves_the_field() -> None:
+    world = empty_world(seed=5)
+    rng = np.random.default_rng(5)
+    f, r = world.config.field, world.config.ball.radius
+    for _ in range(200):
+        speed, direction = rng.uniform(0.5, 8.0), rng.uniform(-math.pi, math.pi)
+        world.place_ball(rng.uniform(-4.0, 4.0), rng.uniform(-2.0, 2.0),
+                         speed * math.cos(direction), speed * math.sin(direction))
+        world.done = None
+        for _ in range(20):
+            world.step(float(rng.uniform(-1, 1)), float(rng.uniform(-3, 3)))
+            # Robots pressing the ball into a wall may squeeze it a little into it; never more
+            # than half the ball, never through.
+            assert f.inside(*world.ball.position, margin=-r / 2)
+
+
+# --- perception ------------------------------------------------------------------------------
+
+def test_ball_behind_is_not_seen_ball_ahead_in_range_is() -> None:
+    world = empty_world()
+    world.place_ball(-2.0, 0.0)
+    assert not world.step(0.0, 0.0).ball_visible
+    world.place_ball(2.0, 0.3)
+    model = world.step(0.0, 0.0)
+    assert model.ball_visible
+    assert (model.ball_x, model.ball_y) == pytest.approx((2.0, 0.3), abs=0.25)
+    world.place_ball(4.4, 0.0)  # ahead, but beyond... no: 4.4 m is in range
+    assert world.step(0.0, 0.0).ball_visible
+    world.place_robot(world.learner, -4.0, 0.0, 0.0)
+    world.place_ball(3.0, 0.0)  # 7 m ahead: beyond the camera's range
+    assert not world.step(0.0, 0.0).ball_visible
+
+
+def test_field_of_view_geometry() -> None:
+    s = SensorConfig()
+    edge = s.ball_fov / 2
+    assert in_view(0, 0, 0, math.cos(edge - 0.01), math.sin(edge - 0.01), s.ball_fov, 5.0)
+    assert not in_view(0, 0, 0, math.cos(edge + 0.01), math.sin(edge + 0.01), s.ball_fov, 5.0)
+    assert egocentric(1.0, 1.0, math.pi / 2, 1.0, 3.0) == pytest.approx((2.0, 0.0))
+
+
+@pytest.mark.parametrize(('angle', 'wrapped'), [
+    (0.0, 0.0), (math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi, math.pi),
+    (math.tau + 0.5, 0.5), (-math.tau - 0.5, -0.5)])
+def test_wrap_angle(angle: float, wrapped: float) -> None:
+    assert wrap_angle(angle) == pytest.approx(wrapped)
+
+
+def test_opponents_are_seen_only_in_the_scanner_view() -> None:
+    world = World(seed=4)
+    reset(world, 'goalkeeper')
+    keeper = world.opponents[0]
+    kx, ky, _ = keeper.pose
+    world.place_robot(world.learner, kx - 3.0, ky, 0.0)
+    model = world.step(0.0, 0.0)
+    assert len(model.opponents) == 1
+    assert (model.opponents[0].x, model.opponents[0].y) == pytest.approx((kx, ky), abs=0.3)
+    world.place_robot(world.learner, kx - 3.0, ky, math.pi)
+    assert world.step(0.0, 0.0).opponents == []
+
+
+def test_noise_has_the_configured_spread() -> None:
+    world = empty_world(seed=9)
+    xs = np.array([world.step(0.0, 0.0).x for _ in range(2000)])
+    assert xs.std() == pytest.approx(world.config.sensor.pose_sigma, rel=0.1)
+
+
+# --- seeding and scenarios -------------------------------------------------------------------
+
+def run_game(seed: int, cycles: int = 1000) -> list:
+    world = World(seed=seed)
+    player = HandCodedPlayer(world.config.field, world.config.robot)
+    model = reset(world, 'handcoded')
+    models = [model]
+    for _ in range(cycles):
+        model = reset(world, 'handcoded', world.done) if world.done else world.step(*player(model))
+        models.append(model)
+    return models
+
+
+def test_same_seed_same_world_models_different_seed_differs() -> None:
+    assert run_game(11) == run_game(11)
+    assert run_game(11, 50) != run_game(12, 50)
+
+
+@pytest.mark.parametrize('name', list(SCENARIOS))
+def test_scenarios_place_a_valid_start(name: str) -> None:
+    for seed in range(25):
+        world = World(seed=seed)
+        model = reset(world, name)
+        f, r = world.config.field, world.config.robot.radius
+        for robot in (world.learner, *world.opponents):
+            x, y, _ = robot.pose
+            assert f.inside(x, y, margin=-r + 0.2)
+        assert f.inside(*world.ball.position)
+        assert world.done is None and model.episode == 1
+        assert world.episode_timeout == SCENARIOS[name].timeout
+        if name == 'approachBall':
+            assert model.ball_visible or world.step(0.0, 0.0).ball_visible
+        if name in {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}:
+            assert model.ball_in_fingers
+
+
+def test_episode_ends_by_timeout() -> None:
+    world = World(seed=0)
+    reset(world, 'freeFromStall')
+    cycles = 0
+    while world.done is None:
+        world.step(0.0, 0.0)
+        cycles += 1
+    assert world.done == EpisodeEnd.TIMEOUT
+    assert cycles == round(SCENARIOS['freeFromStall'].timeout / CYCLE_DT)
+    assert reset(world, 'freeFromStall', world.done).last_episode_end == EpisodeEnd.TIMEOUT
+
+
+def test_hand_coded_player_scores_against_the_static_goalkeeper() -> None:
+    world = World(seed=21)
+    player = HandCodedPlayer(world.config.field, world.config.robot)
+    ends = Counter()
+    for _ in range(20):
+        model = reset(world, 'goalkeeper')
+        while world.done is None:
+            model = world.step(*player(model))
+        ends[world.done] += 1
+    assert ends[EpisodeEnd.GOAL_FOR] > 10
+    assert ends[EpisodeEnd.GOAL_AGAINST] == 0
+
+
+def test_hand_coded_opponent_sees_the_game_in_its_own_frame() -> None:
+    world = World(seed=3)
+    reset(world, 'handcoded')
+    player = world.opponents[0]
+    px, py, ptheta = player.pose
+    world.step(0.0, 0.0)  # the player's world model is taken at the start of the cycle
+    own = player.last_model
+    assert (own.x, own.y) == pytest.approx((-px, -py), abs=0.2)
+    assert wrap_angle(own.theta - (ptheta + math.pi)) == pytest.approx(0.0, abs=0.1)
+
+
+def test_slowed_opponent_keeps_to_its_speed_factor() -> None:
+    config = WorldConfig()
+    world = World(replace(config, opponents=replace(config.opponents, player_speed_factor=0.25)),
+                  seed=1)
+    reset(world, 'handcoded')
+    player = world.opponents[0]
+    top = 0.0
+    for _ in range(100):
+        world.step(0.0, 0.0)
+        top = max(top, abs(player.measured_v))
+    assert 0.1 < top <= 0.25 * config.robot.max_v + 0.05

@@ -1,0 +1,79 @@
+"""The learner's features of a world model, computed in one place.
+
+Egocentric: distances in metres from the robot's centre, angles in radians in (-pi, pi] relative
+to its heading (0 straight ahead, positive to the left). The headless trainer, the hand-coded
+players and the world-model node all call ``compute_features``; the fields are those of
+``soccer_interfaces/WorldState``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from worldmodel_node.field import FieldConfig
+from worldmodel_node.geometry import egocentric
+from worldmodel_node.model import WorldModel
+
+
+@dataclass
+class Features:
+    """What the learners see of one cycle (see WorldState.msg for every field)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    v: float = 0.0
+    omega: float = 0.0
+    stalled: bool = False
+    ball_in_fingers: bool = False
+    kick_ready: bool = False
+    ball_visible: bool = False
+    ball_remembered: bool = False
+    ball_dist: float = 0.0
+    ball_angle: float = 0.0
+    ball_vx: float = 0.0
+    ball_vy: float = 0.0
+    opp_visible: bool = False
+    opp_dist: float = 0.0
+    opp_angle: float = 0.0
+    goal_dist: float = 0.0
+    goal_angle: float = 0.0
+    goal_left_angle: float = 0.0
+    goal_right_angle: float = 0.0
+    own_goal_dist: float = 0.0
+    own_goal_angle: float = 0.0
+    goals_for: int = 0
+    goals_against: int = 0
+
+
+def compute_features(model: WorldModel, field: FieldConfig,
+                     ball_remembered: bool = False) -> Features:
+    """Egocentric features of a world model on a field.
+
+    The ball's distance and angle are those of ``model.ball_x/ball_y`` when the ball is visible
+    or ``ball_remembered`` says the tracker filled them from memory; zero otherwise. The
+    opponent features are those of the nearest opponent seen.
+    """
+    x, y, theta = model.x, model.y, model.theta
+
+    def polar(px: float, py: float) -> tuple[float, float]:
+        return egocentric(x, y, theta, px, py)
+
+    f = Features(x=x, y=y, theta=theta, v=model.v, omega=model.omega, stalled=model.stalled,
+                 ball_in_fingers=model.ball_in_fingers, kick_ready=model.kick_ready,
+                 goals_for=model.goals_for, goals_against=model.goals_against)
+    if model.ball_visible or ball_remembered:
+        f.ball_visible = model.ball_visible
+        f.ball_remembered = ball_remembered and not model.ball_visible
+        f.ball_dist, f.ball_angle = polar(model.ball_x, model.ball_y)
+        f.ball_vx, f.ball_vy = model.ball_vx, model.ball_vy
+    if model.opponents:
+        nearest = min(model.opponents, key=lambda o: (o.x - x) ** 2 + (o.y - y) ** 2)
+        f.opp_visible = True
+        f.opp_dist, f.opp_angle = polar(nearest.x, nearest.y)
+    gx = field.half_length
+    f.goal_dist, f.goal_angle = polar(gx, 0.0)
+    f.goal_left_angle = polar(gx, field.half_goal)[1]
+    f.goal_right_angle = polar(gx, -field.half_goal)[1]
+    f.own_goal_dist, f.own_goal_angle = polar(-gx, 0.0)
+    return f
