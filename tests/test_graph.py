@@ -20,8 +20,13 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
+from sim_node.config import CYCLE_DT
+from sim_node.handcoded import HandCodedPlayer
+from sim_node.scenarios import reset
+from sim_node.world import World
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel
+from worldmodel_node.model import EpisodeEnd
 from worldmodel_node.topics import STREAM_QOS, WORLD_MODEL
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
@@ -111,6 +116,23 @@ def test_demo_closes_the_loop_between_two_ros2_run_processes(
     assert answered > 100
     assert len(re.findall(r'^episode +\d+ +GOAL_FOR', result.stdout, re.MULTILINE)) == goals
     assert 'no command for cycle' not in result.stdout
+    # Lockstep over two processes is the headless run, cycle for cycle.
+    durations = [float(d) for d in re.findall(r'after +([\d.]+) s', result.stdout)]
+    assert durations == headless_episode_durations(seed=1, episodes=3)
+
+
+def headless_episode_durations(seed: int, episodes: int) -> list[float]:
+    """Seconds of simulated time (cycles x 0.1, the reset cycle included) of each episode."""
+    world = World(seed=seed)
+    player = HandCodedPlayer(world.config.field, world.config.robot)
+    durations, reason = [], EpisodeEnd.NONE
+    for _ in range(episodes):
+        model, cycles = reset(world, 'goalkeeper', reason), 1
+        while world.done is None:
+            model, cycles = world.step(*player(model)), cycles + 1
+        durations.append(round(cycles * CYCLE_DT, 1))
+        reason = world.done
+    return durations
 
 
 def test_param_get_set_changes_a_running_node(

@@ -142,3 +142,14 @@ def test_a_bad_parameter_at_start_is_a_clear_error(spawn: Callable[..., Child]) 
     assert "scenario='basketball'" in sim.output()
 
 
+
+
+@pytest.mark.parametrize('use_cmd_vel', [True, False])
+def test_cmd_vel_mirror_drives_only_when_asked(spawn: Callable[..., Child], listener: Listener,
+                                               use_cmd_vel: bool) -> None:
+    start_sim(spawn, '-p', 'scenario:=approachBall', '-p', f'use_cmd_vel:={use_cmd_vel}')
+    spawn('twist', ROS2, 'topic', 'pub', '-r', '20', 'cmd_vel', 'geometry_msgs/msg/Twist',
+          '{angular: {z: 1.0}}')
+    turned = listener.spin_until(lambda: bool(listener.models)
+                                 and listener.models[-1].omega > 0.8, 8.0)
+    assert turned == use_cmd_vel
