@@ -155,7 +155,8 @@ def test_param_get_set_changes_a_running_node(
     listener.spin_until(lambda: arrivals[-1][0] - arrivals[0][0] > 4.0, 10.0)
     settled = [a for a in arrivals if a[0] > arrivals[0][0] + 1.0]
     (t0, c0), (t1, c1) = settled[0], settled[-1]
-    assert (c1 - c0) / (t1 - t0) == pytest.approx(20.0, rel=0.05)
+    # Twice the 10 Hz (its precision is test_sim_node's; here the change is what counts).
+    assert (c1 - c0) / (t1 - t0) == pytest.approx(20.0, rel=0.1)
 
     refused = ros2(ros_env, 'param', 'set', '/sim_node', 'real_time_factor', '50.0')
     assert refused.returncode == 1 and 'Setting parameter failed' in refused.stderr

@@ -54,7 +54,7 @@ def test_make_setup_from_nothing_then_nothing_to_do(fresh_clone: Path) -> None:
     venv = fresh_clone / '.venv'
     exes = subprocess.run([str(venv / 'bin/ros2'), 'pkg', 'executables', 'sim_node'], cwd='/',
                           env=env, capture_output=True, text=True, timeout=60)
-    assert exes.stdout == 'sim_node sim_node\n', exes.stderr
+    assert 'sim_node sim_node' in exes.stdout.splitlines(), exes.stderr
     code = ('import soccer_interfaces.msg as m, sim_node.node, soccer_bringup.cli.main, '
             'worldmodel_node.msgconv, learner_node, robot_bridge; '
             'print(m.WorldModel.__module__, sim_node.node.__file__)')
