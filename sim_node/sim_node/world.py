@@ -284,7 +284,7 @@ class World:
         if self.time < robot.kick_ready_at - 1e-9:
             return
         robot.kick_ready_at = self.time + robot.kicker.recharge
-        if not self._in_fingers(robot):
+        if not self._in_fingers(robot.pose, self.ball.position):
             return
         k = robot.kicker
         direction = robot.body.angle + self.noise.normal(k.direction_sigma)
@@ -325,12 +325,12 @@ class World:
         robot.stalled = (abs(robot.v_cmd) > rc.stall_command
                          and math.hypot(dx, dy) / CYCLE_DT < rc.stall_speed)
 
-    def _in_fingers(self, robot: Robot) -> bool:
-        """True when the ball sits in the cavity between a robot's fingers."""
+    def _in_fingers(self, pose: tuple[float, float, float],
+                    ball: tuple[float, float]) -> bool:
+        """True when the ball sits in the cavity between the fingers of a robot at ``pose``."""
         rc, r = self.config.robot, self.config.ball.radius
-        x, y, theta = robot.pose
-        bx, by = self.ball.position
-        dx, dy = bx - x, by - y
+        x, y, theta = pose
+        dx, dy = ball[0] - x, ball[1] - y
         forward = dx * math.cos(theta) + dy * math.sin(theta) - rc.front
         lateral = -dx * math.sin(theta) + dy * math.cos(theta)
         return 0.0 < forward <= r + rc.finger_length * 0.5 and abs(lateral) < rc.cavity_width / 2
@@ -344,10 +344,11 @@ class World:
         hand-coded player then drives either robot.
         """
         p = self.perception
-        x, y, theta = robot.pose
-        bx, by = self.ball.position
+        pose = robot.pose
+        x, y, theta = pose
+        ball = bx, by = self.ball.position
         bvx, bvy = self.ball.velocity
-        ball = p.ball(x, y, theta, bx, by, bvx, bvy)
+        seen_ball = p.ball(x, y, theta, bx, by, bvx, bvy)
         seen = []
         for other in (self.learner, *self.opponents):
             if other is robot:
@@ -363,12 +364,12 @@ class World:
             stamp=self.time, source=self.source, cycle=self.cycle, episode=self.episode,
             last_episode_end=self._last_end, x=mx, y=my, theta=mtheta,
             v=p.velocity(robot.measured_v), omega=p.velocity(robot.measured_omega),
-            stalled=robot.stalled, ball_in_fingers=self._in_fingers(robot),
+            stalled=robot.stalled, ball_in_fingers=self._in_fingers(pose, ball),
             kick_ready=self.time >= robot.kick_ready_at - 1e-9, opponents=seen,
             goals_for=self.goals_for, goals_against=self.goals_against)
-        if ball is not None:
+        if seen_ball is not None:
             model.ball_visible = True
-            model.ball_x, model.ball_y, model.ball_vx, model.ball_vy = ball
+            model.ball_x, model.ball_y, model.ball_vx, model.ball_vy = seen_ball
         if not robot.attacks_positive_x:
             _mirror(model)
         robot.last_model = model
