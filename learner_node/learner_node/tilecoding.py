@@ -1,0 +1,100 @@
+"""Tile coding: the paper's state generalisation.
+
+Several tilings, each offset from the others by a fraction of a tile, cover the feature space;
+a state activates exactly one tile per tiling, so nearby states share most of their tiles and
+distant ones few. Each feature has its own range and resolution (tiles across the range); angle
+features wrap around, so -pi and pi are neighbours. Tiles are hashed into a fixed-size table.
+
+Offsets follow Miller & Glanz / Sutton's tiles3: tiling t is displaced by t * (1, 3, 5, ...) / n
+tile widths, which spreads the tilings evenly without aligning them along the diagonals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+_PRIMES = np.array([1_000_003, 2_000_029, 3_000_017, 4_000_037, 5_000_011, 6_000_011,
+                    7_000_003, 8_000_009, 9_000_011, 10_000_019, 11_000_027, 12_000_017],
+                   dtype=np.int64)
+_TILING_PRIME = np.int64(999_999_937)
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """One feature as the tile coder sees it."""
+
+    name: str
+    low: float
+    high: float
+    tiles: int
+    """Tiles across [low, high] in each tiling (the resolution)."""
+    wrap: bool = False
+    """True for angles: high and low are the same point."""
+
+
+class TileCoder:
+    """Maps a feature vector to one active tile index per tiling, in [0, size)."""
+
+    def __init__(self, dims: Sequence[Dimension], tilings: int = 8, size: int = 4096) -> None:
+        if not dims:
+            raise ValueError('a tile coder needs at least one dimension')
+        if len(dims) > len(_PRIMES):
+            raise ValueError(f'at most {len(_PRIMES)} dimensions, got {len(dims)}')
+        if tilings < 1 or size < tilings:
+            raise ValueError('need tilings >= 1 and size >= tilings')
+        for d in dims:
+            if not d.high > d.low or d.tiles < 1:
+                raise ValueError(f'dimension {d.name}: need high > low and tiles >= 1')
+        self.dims = tuple(dims)
+        self.tilings = tilings
+        self.size = size
+        n = len(dims)
+        self._low = np.array([d.low for d in dims])
+        self._scale = np.array([d.tiles / (d.high - d.low) for d in dims])
+        self._tiles = np.array([d.tiles for d in dims], dtype=np.int64)
+        self._wrap = np.array([d.wrap for d in dims])
+        # Offsets in tile widths: tiling t shifted by t * (2k + 1) / tilings along dimension k.
+        odd = 2 * np.arange(n) + 1
+        self._offsets = (np.arange(tilings)[:, None] * odd[None, :] / tilings) % 1.0
+        self._primes = _PRIMES[:n]
+        self._tiling_hash = np.arange(tilings, dtype=np.int64) * _TILING_PRIME
+        self._keys_seen: dict[tuple[int, ...], int] | None = None
+
+    def track_collisions(self) -> None:
+        """Start remembering every distinct tile seen, to report the hash collision rate."""
+        self._keys_seen = {}
+
+    def coordinates(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
+        """Integer tile coordinates (tilings x dimensions) of a state, before hashing."""
+        x = (np.asarray(state, dtype=np.float64) - self._low) * self._scale
+        coords = np.floor(x[None, :] + self._offsets).astype(np.int64)
+        # Wrapped dimensions: the tile past the last is the first. Others: clip to the range
+        # (one extra tile on each side holds what lies just outside).
+        coords = np.where(self._wrap, coords % self._tiles,
+                          np.clip(coords, -1, self._tiles))
+        return coords
+
+    def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The active tile of each tiling, as indices into the table (int64, length tilings)."""
+        coords = self.coordinates(state)
+        hashed = (coords * self._primes).sum(axis=1) + self._tiling_hash
+        index = hashed % self.size
+        if self._keys_seen is not None:
+            for t, row in enumerate(coords):
+                self._keys_seen.setdefault((t, *row.tolist()), int(index[t]))
+        return index
+
+    def collision_rate(self) -> float:
+        """Share of distinct tiles seen that share their table entry with another tile.
+
+        Needs ``track_collisions()`` first; 0.0 when nothing was seen.
+        """
+        if self._keys_seen is None:
+            raise RuntimeError('call track_collisions() before collision_rate()')
+        if not self._keys_seen:
+            return 0.0
+        distinct = len(set(self._keys_seen.values()))
+        return 1.0 - distinct / len(self._keys_seen)

@@ -1,0 +1,199 @@
+"""Sarsa(lambda) and SMDP Q(lambda): exact update math, convergence, Mountain Car, guards."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+
+from learner_node.linear import LearningParams, SarsaLambda, SmdpQLambda
+from learner_node.tilecoding import Dimension, TileCoder
+
+
+def tabular(n_states: int) -> TileCoder:
+    """One tile per integer state 0..n-1 (states passed as [s + 0.5])."""
+    coder = TileCoder([Dimension('s', 0.0, float(n_states), n_states)], tilings=1, size=4096)
+    tiles = {int(coder.indices([s + 0.5])[0]) for s in range(n_states)}
+    assert len(tiles) == n_states  # no hash collision: the expectations below are exact
+    return coder
+
+
+def tile(coder: TileCoder, s: int) -> int:
+    return int(coder.indices([s + 0.5])[0])
+
+
+def at(s: int) -> np.ndarray:
+    return np.array([s + 0.5])
+
+
+class ScriptedRng:
+    """Stands in for the generator: scripted draws, to force an exploratory choice."""
+
+    def __init__(self, randoms: list[float], choices: list[int]) -> None:
+        self.randoms, self.choices = list(randoms), list(choices)
+
+    def random(self) -> float:
+        """The next scripted uniform draw."""
+        return self.randoms.pop(0)
+
+    def choice(self, options: np.ndarray) -> int:
+        """The next scripted pick (which must be one of the options)."""
+        pick = self.choices.pop(0)
+        assert pick in options
+        return pick
+
+
+def test_sarsa_lambda_three_steps_by_hand() -> None:
+    coder = tabular(3)
+    params = LearningParams(alpha=0.5, gamma=0.9, lam=0.8, epsilon=0.0)
+    sarsa = SarsaLambda(coder, 2, params, np.random.default_rng(0))
+    for s, q0 in ((0, 1.0), (1, 2.0), (2, 0.5)):  # action 0 is greedy everywhere
+        sarsa.weights[0, tile(coder, s)] = q0
+    assert sarsa.begin(at(0)) == 0
+    assert sarsa.step(-1.0, at(1)) == 0
+    # delta = -1 - 1 + 0.9 * 2 = -0.2; w(s0) = 1 + 0.5 * -0.2 = 0.9
+    assert sarsa.weights[0, tile(coder, 0)] == pytest.approx(0.9)
+    assert sarsa.step(-1.0, at(2)) == 0
+    # delta = -1 - 2 + 0.9 * 0.5 = -2.55; e(s0) = 0.72, e(s1) = 1
+    assert sarsa.weights[0, tile(coder, 1)] == pytest.approx(2.0 - 1.275)
+    assert sarsa.weights[0, tile(coder, 0)] == pytest.approx(0.9 - 1.275 * 0.72)
+    assert sarsa.step(10.0, None, terminal=True) is None
+    # delta = 10 - 0.5 = 9.5; e(s0) = 0.5184, e(s1) = 0.72, e(s2) = 1
+    w = sarsa.weights[0]
+    assert w[tile(coder, 2)] == pytest.approx(0.5 + 4.75)
+    assert w[tile(coder, 1)] == pytest.approx(0.725 + 4.75 * 0.72)
+    assert w[tile(coder, 0)] == pytest.approx(0.9 - 1.275 * 0.72 + 4.75 * 0.5184)
+    assert np.count_nonzero(sarsa.weights[1]) == 0  # the other action was never taken
+
+
+def test_smdp_q_lambda_by_hand_with_a_cut_after_exploring() -> None:
+    coder = tabular(3)
+    params = LearningParams(alpha=0.5, gamma=0.9, lam=0.8, epsilon=0.5)
+    rng = ScriptedRng(randoms=[0.9, 0.1, 0.9], choices=[1])  # exploit, explore (-> 1), exploit
+    q = SmdpQLambda(coder, 2, params, rng)
+    for s, values in ((0, (1.0, 0.0)), (1, (2.0, 1.0)), (2, (0.5, 3.0))):
+        q.weights[:, tile(coder, s)] = values
+    assert q.begin(at(0)) == 0
+    # Option 0 ran 3 cycles for -3: delta = -3 - 1 + 0.9^3 * max(2, 1) = -2.542.
+    assert q.step(-3.0, 3, at(1)) == 1  # the exploratory pick: traces are cut
+    assert q.weights[0, tile(coder, 0)] == pytest.approx(1.0 - 1.271)
+    assert q.traces.keys.size == 0
+    # Option 1 ran 2 cycles for -2: delta = -2 - 1 + 0.9^2 * 3 = -0.57; only (s1, 1) eligible.
+    assert q.step(-2.0, 2, at(2)) == 1  # greedy: traces decay by 0.9^2 * 0.8
+    assert q.weights[1, tile(coder, 1)] == pytest.approx(1.0 - 0.285)
+    assert q.weights[0, tile(coder, 0)] == pytest.approx(-0.271)
+    assert q.step(100.0, 1, None, terminal=True) is None
+    # delta = 100 - 3 = 97: (s2, 1) gets 48.5, (s1, 1) 48.5 * 0.648, (s0, 0) nothing (cut).
+    assert q.weights[1, tile(coder, 2)] == pytest.approx(51.5)
+    assert q.weights[1, tile(coder, 1)] == pytest.approx(0.715 + 48.5 * 0.648)
+    assert q.weights[0, tile(coder, 0)] == pytest.approx(-0.271)
+
+
+def corridor_episode(learner: SarsaLambda, n: int) -> int:
+    """States 0..n-1, actions left (0) / right (1), -1 per step, the end right of n-1."""
+    s, steps = 0, 0
+    action = learner.begin(at(s))
+    while True:
+        s = max(0, s - 1) if action == 0 else s + 1
+        steps += 1
+        if s == n:
+            learner.step(-1.0, None, terminal=True)
+            return steps
+        action = learner.step(-1.0, at(s))
+
+
+def test_sarsa_converges_to_the_corridor_values() -> None:
+    n = 6
+    sarsa = SarsaLambda(tabular(n), 2, LearningParams(alpha=0.5, lam=0.8, epsilon=0.0),
+                        np.random.default_rng(1))
+    for _ in range(300):
+        corridor_episode(sarsa, n)
+    values = [sarsa.state_values(at(s)).max() for s in range(n)]
+    assert values == pytest.approx([-(n - s) for s in range(n)], abs=0.01)
+    assert corridor_episode(sarsa, n) == n  # and the greedy policy is optimal
+
+
+def test_smdp_q_lambda_converges_to_the_optimal_option_values() -> None:
+    """Options jump 1 or 2 states right in as many cycles (-1 each), or 1 left; gamma 0.9."""
+    n, gamma = 7, 0.9
+    q = SmdpQLambda(tabular(n), 3, LearningParams(alpha=0.3, gamma=gamma, lam=0.7,
+                                                  epsilon=0.3), np.random.default_rng(2))
+    moves = {0: -1, 1: 1, 2: 2}
+    for _ in range(3000):
+        s = 0
+        option = q.begin(at(s))
+        while True:
+            k = moves[option]
+            duration = abs(k)
+            reward = -sum(gamma**i for i in range(duration))
+            s = max(0, s + k)
+            if s >= n:
+                q.step(reward, duration, None, terminal=True)
+                break
+            option = q.step(reward, duration, at(s))
+    # Optimal: two-state jumps all the way (the discounted cost of each is -(1 + gamma)).
+    v = np.zeros(n + 2)
+    for _ in range(200):
+        for s in reversed(range(n)):
+            v[s] = max(-1 + gamma * v[max(0, s - 1)], -1 + gamma * v[s + 1],
+                       -(1 + gamma) + gamma**2 * v[s + 2])
+    learned = [q.state_values(at(s)).max() for s in range(n)]
+    assert learned == pytest.approx(list(v[:n]), abs=0.05)
+
+
+def mountain_car_steps(seed: int, episodes: int = 100) -> list[int]:
+    env = gymnasium.make('MountainCar-v0', max_episode_steps=100_000).unwrapped
+    coder = TileCoder([Dimension('position', -1.2, 0.6, 8), Dimension('velocity', -0.07, 0.07, 8)],
+                      tilings=8, size=4096)
+    sarsa = SarsaLambda(coder, 3, LearningParams(alpha=0.5, lam=0.9, epsilon=0.0),
+                        np.random.default_rng(seed))
+    steps = []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed * 1000 + episode)
+        action = sarsa.begin(obs)
+        for t in range(1, 100_000):
+            obs, reward, terminated, _, _ = env.step(action)
+            if terminated:
+                sarsa.step(reward, None, terminal=True)
+                steps.append(t)
+                break
+            action = sarsa.step(reward, obs)
+    return steps
+
+
+@pytest.mark.slow
+def test_mountain_car_below_300_steps_within_100_episodes() -> None:
+    runs = np.array([mountain_car_steps(seed) for seed in range(3)])
+    late = runs[:, 90:].mean()
+    assert late < 300, late
+    assert runs[:, :5].mean() > late  # it learned
+
+
+def test_a_non_finite_td_error_never_reaches_the_weights() -> None:
+    coder = tabular(2)
+    sarsa = SarsaLambda(coder, 2, LearningParams(epsilon=0.0), np.random.default_rng(0))
+    sarsa.begin(at(0))
+    before = sarsa.weights.copy()
+    sarsa.step(float('nan'), at(1))
+    sarsa.step(float('inf'), at(0))
+    assert np.array_equal(sarsa.weights, before)
+    assert sarsa.refused_updates == 2
+    sarsa.step(-1.0, None, terminal=True)
+    assert not np.array_equal(sarsa.weights, before)
+    assert np.all(np.isfinite(sarsa.weights))
+
+
+def test_no_learning_when_switched_off_and_ties_are_broken_at_random() -> None:
+    sarsa = SarsaLambda(tabular(2), 4, LearningParams(epsilon=0.0), np.random.default_rng(3))
+    sarsa.learning = False
+    picks = {sarsa.begin(at(0)) for _ in range(50)}
+    assert picks == {0, 1, 2, 3}  # all tied at zero: every action gets picked
+    sarsa.step(-5.0, at(1))
+    assert np.count_nonzero(sarsa.weights) == 0
+
+
+def test_parameters_are_checked() -> None:
+    with pytest.raises(ValueError, match='epsilon'):
+        LearningParams(epsilon=1.5)
+    with pytest.raises(ValueError, match='alpha'):
+        LearningParams(alpha=0.0)
