@@ -20,6 +20,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'train = learner_node.trainer:main',
+            'bench = learner_node.bench:main',
         ],
     },
 )

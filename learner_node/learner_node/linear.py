@@ -53,7 +53,7 @@ class LinearLearner:
         self.params = params
         self.rng = rng
         self.weights = np.zeros((n_actions, coder.size))
-        self.traces = SparseTraces(params.trace_cutoff)
+        self.traces = SparseTraces(n_actions * coder.size, params.trace_cutoff)
         self.learning = True
         """When False, actions are still chosen, but no weight changes."""
         self.refused_updates = 0

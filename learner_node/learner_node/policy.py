@@ -7,10 +7,11 @@ import numpy as np
 
 def greedy(q: np.ndarray, rng: np.random.Generator, allowed: np.ndarray | None = None) -> int:
     """An action of highest value (ties broken at random by ``rng``), among ``allowed`` ones."""
-    if allowed is not None:
-        q = np.where(allowed, q, -np.inf)
-    best = np.flatnonzero(q == q.max())
-    return int(best[0]) if best.size == 1 else int(rng.choice(best))
+    values = (np.where(allowed, q, -np.inf) if allowed is not None else q).tolist()
+    best = max(values)
+    if values.count(best) == 1:  # plain lists: cheaper than numpy for a few dozen actions
+        return values.index(best)
+    return int(rng.choice([i for i, v in enumerate(values) if v == best]))
 
 
 def epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator,

@@ -56,6 +56,7 @@ class TileCoder:
         self._scale = np.array([d.tiles / (d.high - d.low) for d in dims])
         self._tiles = np.array([d.tiles for d in dims], dtype=np.int64)
         self._wrap = np.array([d.wrap for d in dims])
+        self._any_wrap = bool(self._wrap.any())
         # Offsets in tile widths: tiling t shifted by t * (2k + 1) / tilings along dimension k.
         odd = 2 * np.arange(n) + 1
         self._offsets = (np.arange(tilings)[:, None] * odd[None, :] / tilings) % 1.0
@@ -73,9 +74,10 @@ class TileCoder:
         coords = np.floor(x[None, :] + self._offsets).astype(np.int64)
         # Wrapped dimensions: the tile past the last is the first. Others: clip to the range
         # (one extra tile on each side holds what lies just outside).
-        coords = np.where(self._wrap, coords % self._tiles,
-                          np.clip(coords, -1, self._tiles))
-        return coords
+        if self._any_wrap:
+            return np.where(self._wrap, coords % self._tiles,
+                            np.minimum(np.maximum(coords, -1), self._tiles))
+        return np.minimum(np.maximum(coords, -1), self._tiles)
 
     def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
         """The active tile of each tiling, as indices into the table (int64, length tilings)."""

@@ -29,6 +29,9 @@ AIM_TOLERANCE = math.radians(4.0)
 """Heading error within which the player counts as aimed, radians."""
 POST_MARGIN = 0.3
 """Aim at least this far inside a post, as a fraction of the post-to-centre angle."""
+HOLD_TURN = 0.22
+"""Fastest turn that keeps the ball between the fingers, as a fraction of the robot's top turn
+rate (measured: turning on the spot at 0.2 m/s keeps it up to 0.8 rad/s, loses it at 1.1)."""
 
 
 def _clip(value: float, limit: float) -> float:
@@ -65,7 +68,7 @@ def approach_ball(f: Features, robot: RobotConfig) -> Action:
 
 def turn_ball(f: Features, robot: RobotConfig) -> Action:
     """Turn on the spot with the ball towards the goal, slowly enough to keep it."""
-    return 0.1 * robot.max_v, _clip(2.0 * aim_angle(f), 0.35 * robot.max_omega), False
+    return 0.2 * robot.max_v, _clip(2.0 * aim_angle(f), HOLD_TURN * robot.max_omega), False
 
 
 def dribble_ball(f: Features, robot: RobotConfig) -> Action:
@@ -76,13 +79,14 @@ def dribble_ball(f: Features, robot: RobotConfig) -> Action:
 def shoot_goal(f: Features, robot: RobotConfig) -> Action:
     """Aim between the posts, away from the goalkeeper, and kick once aimed."""
     error = aim_angle(f)
-    return 0.0, _clip(2.5 * error, 0.3 * robot.max_omega), abs(error) < AIM_TOLERANCE
+    return 0.0, _clip(2.5 * error, HOLD_TURN * robot.max_omega), abs(error) < AIM_TOLERANCE
 
 
 def shoot_away(f: Features, robot: RobotConfig) -> Action:
     """Turn away from the own goal and kick the ball clear."""
     away = math.remainder(f.own_goal_angle + math.pi, math.tau)
-    return 0.0, _clip(2.0 * away, 0.35 * robot.max_omega), abs(away) < math.radians(30.0)
+    return (0.1 * robot.max_v, _clip(2.0 * away, HOLD_TURN * robot.max_omega),
+            abs(away) < math.radians(30.0))
 
 
 def free_from_stall(f: Features, robot: RobotConfig) -> Action:

@@ -155,6 +155,7 @@ def free_from_stall(world: World) -> None:
                 for cx, cy in corners for sy in (1.0, -1.0))
     x = _uniform(world, -f.half_length + 1.0, f.half_length - 1.0)
     world.place_robot(world.learner, x, side * (f.half_width - reach - 0.005), theta)
+    world.learner.stalled = True  # it has been pushing: the episode starts in the stall
     bx, by = _ball_spot(world, (-4.0, 4.0))
     world.place_ball(bx, -side * abs(by))
 

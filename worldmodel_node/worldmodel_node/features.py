@@ -8,10 +8,10 @@ players and the world-model node all call ``compute_features``; the fields are t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from worldmodel_node.field import FieldConfig
-from worldmodel_node.geometry import egocentric
 from worldmodel_node.model import WorldModel
 
 
@@ -55,9 +55,13 @@ def compute_features(model: WorldModel, field: FieldConfig,
     opponent features are those of the nearest opponent seen.
     """
     x, y, theta = model.x, model.y, model.theta
+    cos_t, sin_t = math.cos(theta), math.sin(theta)
 
     def polar(px: float, py: float) -> tuple[float, float]:
-        return egocentric(x, y, theta, px, py)
+        """``geometry.egocentric`` with the heading's cosine and sine computed once."""
+        dx, dy = px - x, py - y
+        angle = math.atan2(dy * cos_t - dx * sin_t, dx * cos_t + dy * sin_t)
+        return math.hypot(dx, dy), (math.pi if angle == -math.pi else angle)
 
     f = Features(x=x, y=y, theta=theta, v=model.v, omega=model.omega, stalled=model.stalled,
                  ball_in_fingers=model.ball_in_fingers, kick_ready=model.kick_ready,

@@ -1,0 +1,290 @@
+"""The hierarchy: an SMDP skill selector over seven skills, both levels learning at once.
+
+The selector learns by Q(lambda), each skill by Sarsa(lambda).
+
+Each 10 Hz cycle the agent gets the features of the new world model and returns a command. A
+running skill takes one Sarsa step (reward -1, +100 on success, -100 on failure); when it ends,
+the selector takes one SMDP step with the reward accumulated meanwhile (-1 per cycle, +100 for
+a goal scored, -100 for one conceded) and the skill's duration, and picks the next skill among
+those that apply. ``learn_skills`` and ``learn_selection`` switch each level's learning; with
+``random_selection`` the selector picks uniformly. ``interrupt`` (off by default, as in the
+paper) ends a skill early when another's value is clearly higher (Sutton, Precup & Singh 1999).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from learner_node.linear import LearningParams, SarsaLambda, SmdpQLambda
+from learner_node.skills import (
+    FAILURE_REWARD,
+    SKILL_NAMES,
+    SKILLS,
+    STEP_REWARD,
+    SUCCESS_REWARD,
+    Progress,
+    Skill,
+)
+from learner_node.tilecoding import Dimension, TileCoder
+from sim_node.config import RobotConfig
+from worldmodel_node.features import Features
+
+Command = tuple[float, float, bool]
+GOAL_REWARD = 100.0
+"""Selection level: reward for a goal scored (its negative for a goal conceded)."""
+PI = np.pi
+SELECTOR_DIMS = (
+    Dimension('ball_dist', 0.0, 10.0, 5), Dimension('ball_angle', -PI, PI, 8, wrap=True),
+    Dimension('opp_dist', 0.0, 10.0, 4), Dimension('opp_angle', -PI, PI, 6, wrap=True),
+    Dimension('goal_dist', 0.0, 10.0, 5), Dimension('goal_angle', -PI, PI, 8, wrap=True),
+    Dimension('ball_visible', -0.5, 1.5, 2), Dimension('opp_visible', -0.5, 1.5, 2),
+)
+"""The paper's selector state: angle and distance to ball, opponent and goal; the two flags."""
+
+
+@dataclass
+class AgentConfig:
+    """Everything the agent is built from (defaults: the paper's values)."""
+
+    skill_params: LearningParams = field(default_factory=LearningParams)
+    """Sarsa(lambda) inside the skills: gamma 1.0, alpha 0.1, epsilon 0.05, lambda 0.8."""
+    selection_params: LearningParams = field(
+        default_factory=lambda: LearningParams(alpha=0.1, gamma=1.0, lam=0.8, epsilon=0.3))
+    """Q(lambda) of the selector; exploration is high at this level."""
+    learn_skills: bool = True
+    learn_selection: bool = True
+    random_selection: bool = False
+    interrupt: bool = False
+    """End a skill early when another applicable one is worth ``interrupt_margin`` more."""
+    interrupt_margin: float = 10.0
+    selector_tilings: int = 8
+    selector_table_size: int = 2**15
+    robot: RobotConfig = field(default_factory=RobotConfig)
+
+
+class SkillRunner:
+    """One skill's learner and the state of its current execution."""
+
+    def __init__(self, skill: Skill, params: LearningParams, rng: np.random.Generator,
+                 robot: RobotConfig) -> None:
+        self.skill = skill
+        self.robot = robot
+        self.learner = SarsaLambda(TileCoder(skill.dims, skill.tilings, skill.table_size),
+                                   len(skill.actions), params, rng)
+        self.progress = Progress()
+        self.steps = 0
+        """Actions taken by this skill since the learner was made (checkpointed)."""
+        self._action = -1
+        self._held = False
+
+    def _command(self, action: int) -> Command:
+        self._action = action
+        v, omega, kick = self.skill.actions[action]
+        return v * self.robot.max_v, omega * self.robot.max_omega, kick
+
+    def reset_progress(self, f: Features) -> None:
+        """Start judging a new execution from situation ``f``."""
+        self.progress = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
+                                 start=(f.x, f.y))
+        self._held = f.ball_in_fingers
+
+    def judge(self, f: Features, kicked: bool) -> str:
+        """How the execution stands after an action led to ``f``.
+
+        'success', 'failure' (a timeout is one) or 'running'; ``kicked``: the action commanded
+        a kick.
+        """
+        p = self.progress
+        p.cycles += 1
+        if kicked and self._held:
+            p.kicked = True
+        p.since_release = 0 if f.ball_in_fingers else p.since_release + 1
+        p.free_cycles = 0 if f.stalled else p.free_cycles + 1
+        self._held = f.ball_in_fingers
+        if self.skill.success(f, p):
+            return 'success'
+        if self.skill.failure(f, p) or p.cycles >= self.skill.max_cycles:
+            return 'failure'
+        return 'running'
+
+    def start(self, f: Features) -> Command:
+        """Begin an execution in a situation; the first command."""
+        self.reset_progress(f)
+        self.steps += 1
+        return self._command(self.learner.begin(self.skill.state(f)))
+
+    def step(self, f: Features) -> tuple[Command | None, str]:
+        """Learn from the last action's outcome; the next command, or None and how it ended."""
+        outcome = self.judge(f, self.skill.actions[self._action][2])
+        if outcome != 'running':
+            reward = STEP_REWARD + (SUCCESS_REWARD if outcome == 'success' else FAILURE_REWARD)
+            self.learner.step(reward, None, terminal=True)
+            return None, outcome
+        self.steps += 1
+        return self._command(self.learner.step(STEP_REWARD, self.skill.state(f))), outcome
+
+    def abandon(self) -> None:
+        """End the execution without learning from it (episode over, interrupted, input jump)."""
+        self.learner.abandon()
+
+
+class HierarchicalAgent:
+    """Skill selection over the seven skills, both levels learning at once."""
+
+    def __init__(self, config: AgentConfig | None = None, seed: int = 0) -> None:
+        self.config = config or AgentConfig()
+        c = self.config
+        self.rng = np.random.default_rng(seed)
+        self.skills = {name: SkillRunner(SKILLS[name], c.skill_params, self.rng, c.robot)
+                       for name in SKILL_NAMES}
+        self.selector = SmdpQLambda(
+            TileCoder(SELECTOR_DIMS, c.selector_tilings, c.selector_table_size),
+            len(SKILL_NAMES), c.selection_params, self.rng)
+        self.episodes = 0
+        """Episodes finished since the very first start (checkpointed)."""
+        self.total_steps = 0
+        """Decision cycles since the very first start (checkpointed)."""
+        self.active: str | None = None
+        """The running skill."""
+        self.skill_age = 0
+        self.episode_return = 0.0
+        self.episode_steps = 0
+        self.episode_skill_use: Counter = Counter()
+        """Executions started per skill in the current episode."""
+        self.owning_choices: Counter = Counter()
+        """Skills chosen while owning the ball, since the agent was made (Table 1)."""
+        self._option_reward = 0.0
+        self._option_cycles = 0
+        self._score = (0, 0)
+        self.apply_switches()
+
+    # --- switches -----------------------------------------------------------------------
+
+    def apply_switches(self) -> None:
+        """Make the learners follow the config's learning switches (call after changing them)."""
+        for runner in self.skills.values():
+            runner.learner.learning = self.config.learn_skills
+        self.selector.learning = self.config.learn_selection
+
+    # --- selection ------------------------------------------------------------------------
+
+    def _selector_state(self, f: Features) -> np.ndarray:
+        return np.array([float(getattr(f, d.name)) for d in SELECTOR_DIMS])
+
+    def _allowed(self, f: Features) -> np.ndarray:
+        return np.array([SKILLS[name].applicable(f) for name in SKILL_NAMES])
+
+    def _begin_skill(self, option: int, f: Features, allowed: np.ndarray) -> Command:
+        if self.config.random_selection:
+            option = int(self.rng.choice(np.flatnonzero(allowed)))
+        name = SKILL_NAMES[option]
+        self.active, self.skill_age = name, 0
+        self._option_reward, self._option_cycles = 0.0, 0
+        self.episode_skill_use[name] += 1
+        if f.ball_in_fingers:
+            self.owning_choices[name] += 1
+        return self.skills[name].start(f)
+
+    def _select(self, f: Features) -> Command:
+        """Close the selector's step for the finished skill and start the next one."""
+        allowed = self._allowed(f)
+        state = self._selector_state(f)
+        if self.selector.active:
+            option = self.selector.step(self._option_reward, max(1, self._option_cycles), state,
+                                        allowed=allowed)
+        else:
+            option = self.selector.begin(state, allowed)
+        return self._begin_skill(option, f, allowed)
+
+    # --- cycles ---------------------------------------------------------------------------
+
+    def _cycle_reward(self, f: Features) -> float:
+        """Selection-level reward of the last cycle: -1, +-100 for a goal."""
+        scored, conceded = f.goals_for - self._score[0], f.goals_against - self._score[1]
+        self._score = (f.goals_for, f.goals_against)
+        return STEP_REWARD + GOAL_REWARD * (scored - conceded)
+
+    def begin_episode(self, f: Features) -> Command:
+        """The first command of an episode."""
+        self.abandon()
+        self._score = (f.goals_for, f.goals_against)
+        self.episode_return, self.episode_steps = 0.0, 0
+        self.episode_skill_use = Counter()
+        return self._act(f)
+
+    def act(self, f: Features) -> Command:
+        """Learn from the last cycle's outcome and return the command for this one."""
+        reward = self._cycle_reward(f)
+        self.episode_return += reward
+        gamma = self.config.selection_params.gamma
+        self._option_reward += gamma ** self._option_cycles * reward
+        self._option_cycles += 1
+        return self._act(f)
+
+    def _act(self, f: Features) -> Command:
+        self.total_steps += 1
+        self.episode_steps += 1
+        if self.active is not None:
+            runner = self.skills[self.active]
+            if self.config.interrupt and self._should_interrupt(f):
+                runner.abandon()
+            else:
+                command, _ = runner.step(f)
+                if command is not None:
+                    self.skill_age += 1
+                    return command
+        return self._select(f)
+
+    def _should_interrupt(self, f: Features) -> bool:
+        allowed = self._allowed(f)
+        q = self.selector.state_values(self._selector_state(f))
+        current = SKILL_NAMES.index(self.active)
+        return bool(q[allowed].max() > q[current] + self.config.interrupt_margin)
+
+    def end_episode(self, f: Features, terminal: bool) -> None:
+        """The episode ended in situation ``f``: a goal (terminal) or the timeout (truncated).
+
+        The running skill gets its last step (a goal can be its success); if it would go on,
+        it is abandoned. The selector's last step is terminal after a goal; after a timeout it
+        bootstraps from ``f`` and is then closed.
+        """
+        reward = self._cycle_reward(f)
+        self.episode_return += reward
+        self._option_reward += (self.config.selection_params.gamma ** self._option_cycles
+                                * reward)
+        self._option_cycles += 1
+        if self.active is not None:
+            runner = self.skills[self.active]
+            command, _ = runner.step(f)
+            if command is not None:
+                runner.abandon()
+        if self.selector.active:
+            if terminal:
+                self.selector.step(self._option_reward, self._option_cycles, None, terminal=True)
+            else:
+                self.selector.step(self._option_reward, self._option_cycles,
+                                   self._selector_state(f), allowed=self._allowed(f))
+                self.selector.abandon()
+        self.active = None
+        self.episodes += 1
+
+    def abandon(self) -> None:
+        """Close every open step without a TD update (source change, stale input, new episode)."""
+        if self.active is not None:
+            self.skills[self.active].abandon()
+        self.selector.abandon()
+        self.active = None
+        self._option_reward, self._option_cycles = 0.0, 0
+
+    def selector_values(self, f: Features) -> np.ndarray:
+        """The selector's Q-values in a situation, in ``SKILL_NAMES`` order."""
+        return self.selector.state_values(self._selector_state(f))
+
+    @property
+    def refused_updates(self) -> int:
+        """TD updates refused anywhere in the hierarchy (NaN or infinite errors)."""
+        return self.selector.refused_updates + sum(
+            r.learner.refused_updates for r in self.skills.values())

@@ -1,0 +1,186 @@
+"""The seven skills of the paper, each defined in one place.
+
+A skill has: the features it looks at (a relevant subset, tile-coded at its own resolution), its
+discrete actions (translational x rotational velocity x kick, as fractions of the robot's
+limits), when it applies, when it succeeds and when it fails, its pre-training scenario, and its
+hand-coded counterpart (what the hand-coded player does). Inside a skill the reward is +100 on
+success, -100 on failure and -1 per action.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from learner_node.tilecoding import Dimension
+from sim_node.handcoded import SKILLS as HANDCODED
+from sim_node.handcoded import aim_angle
+from worldmodel_node.features import Features
+
+SUCCESS_REWARD = 100.0
+FAILURE_REWARD = -100.0
+STEP_REWARD = -1.0
+PI = math.pi
+
+
+@dataclass
+class Progress:
+    """What a skill's conditions need to know about its execution so far."""
+
+    cycles: int = 0
+    """Actions taken."""
+    kicked: bool = False
+    """A kick was commanded while the ball was between the fingers."""
+    since_release: int = 0
+    """Cycles since the ball left the fingers (0 while it is held)."""
+    free_cycles: int = 0
+    """Consecutive cycles without a stall."""
+    goals_for: int = 0
+    goals_against: int = 0
+    """The score when the skill started."""
+    start: tuple[float, float] = (0.0, 0.0)
+    """Where the robot was when the skill started, field frame (m)."""
+
+
+Condition = Callable[[Features, Progress], bool]
+
+
+@dataclass(frozen=True)
+class Skill:
+    """One skill's definition."""
+
+    name: str
+    dims: tuple[Dimension, ...]
+    v_levels: tuple[float, ...]
+    omega_levels: tuple[float, ...]
+    kick: bool
+    applicable: Callable[[Features], bool]
+    success: Condition
+    failure: Condition
+    scenario: str
+    max_cycles: int
+    tilings: int = 8
+    table_size: int = 2**14
+    actions: tuple[tuple[float, float, bool], ...] = field(init=False)
+    """Every (v fraction, omega fraction, kick) the skill can choose, in a fixed order."""
+
+    def __post_init__(self) -> None:
+        kicks = (False, True) if self.kick else (False,)
+        object.__setattr__(self, 'actions', tuple(
+            (v, w, k) for v in self.v_levels for w in self.omega_levels for k in kicks))
+
+    def state(self, f: Features) -> np.ndarray:
+        """The skill's feature vector of a situation."""
+        return np.array([_value(f, d.name) for d in self.dims])
+
+    @property
+    def handcoded(self) -> Callable:
+        """The hand-coded counterpart: (features, robot config) -> (v, omega, kick)."""
+        return HANDCODED[self.name]
+
+
+def _value(f: Features, name: str) -> float:
+    if name == 'aim_angle':
+        return aim_angle(f)
+    return float(getattr(f, name))
+
+
+def _scored(f: Features, p: Progress) -> bool:
+    return f.goals_for > p.goals_for
+
+
+def _conceded(f: Features, p: Progress) -> bool:
+    return f.goals_against > p.goals_against
+
+
+def _ball_seen(f: Features) -> bool:
+    return f.ball_visible or f.ball_remembered
+
+
+FREED = 0.4
+"""freeFromStall succeeds once the robot moved this far from where it stalled, unstalled, m."""
+CLEARED_DISTANCE = 3.0
+"""shootAway succeeds when the kicked ball is this far from the own goal's centre, metres."""
+
+
+def _ball_own_goal_distance(f: Features) -> float:
+    """Distance between the ball and the own goal's centre, from the egocentric features."""
+    delta = f.ball_angle - f.own_goal_angle
+    return math.sqrt(max(0.0, f.ball_dist**2 + f.own_goal_dist**2
+                         - 2 * f.ball_dist * f.own_goal_dist * math.cos(delta)))
+
+
+def _cleared(f: Features, p: Progress) -> bool:
+    """Kicked, and the ball (when seen) is well away from the own goal."""
+    if not p.kicked or f.ball_in_fingers or p.since_release < 5:
+        return False
+    return not _ball_seen(f) or _ball_own_goal_distance(f) > CLEARED_DISTANCE
+
+
+def _kick_resolved_without_goal(f: Features, p: Progress) -> bool:
+    return (not f.ball_in_fingers and p.since_release >= 20) or _conceded(f, p)
+
+
+_DIST = Dimension('ball_dist', 0.0, 5.0, 10)
+_BALL_ANGLE = Dimension('ball_angle', -PI, PI, 16, wrap=True)
+_V = Dimension('v', -1.0, 1.0, 4)
+_OMEGA = Dimension('omega', -PI, PI, 6)
+
+SKILLS: dict[str, Skill] = {s.name: s for s in (
+    Skill('approachBall', (_DIST, _BALL_ANGLE, _V),
+          v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
+          kick=False,
+          applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers,
+          success=lambda f, p: f.ball_in_fingers,
+          failure=lambda f, p: not _ball_seen(f) or f.stalled,
+          scenario='approachBall', max_cycles=150),
+    Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
+                         Dimension('theta', -PI, PI, 8, wrap=True)),
+          v_levels=(0.0, 0.5, 1.0), omega_levels=(-1.0, -0.5, 0.0, 0.5, 1.0), kick=False,
+          applicable=lambda f: not _ball_seen(f),
+          success=lambda f, p: _ball_seen(f),
+          failure=lambda f, p: False,
+          scenario='searchBall', max_cycles=150),
+    Skill('turnBall', (Dimension('aim_angle', -PI, PI, 16, wrap=True), _OMEGA),
+          v_levels=(0.1, 0.2, 0.3), omega_levels=(-0.25, -0.15, -0.05, 0.0, 0.05, 0.15, 0.25),
+          kick=False,
+          applicable=lambda f: f.ball_in_fingers,
+          success=lambda f, p: f.ball_in_fingers and abs(aim_angle(f)) < math.radians(10.0),
+          failure=lambda f, p: not f.ball_in_fingers,
+          scenario='turnBall', max_cycles=100),
+    Skill('dribbleBall', (Dimension('goal_dist', 0.0, 9.0, 9),
+                          Dimension('aim_angle', -PI, PI, 12, wrap=True), _OMEGA),
+          v_levels=(0.3, 0.6, 0.8), omega_levels=(-0.3, -0.1, 0.0, 0.1, 0.3), kick=False,
+          applicable=lambda f: f.ball_in_fingers,
+          success=lambda f, p: f.ball_in_fingers and f.goal_dist < 3.0,
+          failure=lambda f, p: not f.ball_in_fingers,
+          scenario='dribbleBall', max_cycles=150),
+    Skill('shootGoal', (Dimension('goal_left_angle', -PI, PI, 16, wrap=True),
+                        Dimension('goal_right_angle', -PI, PI, 16, wrap=True),
+                        Dimension('opp_angle', -PI, PI, 8, wrap=True)),
+          v_levels=(0.0,), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
+          applicable=lambda f: f.ball_in_fingers,
+          success=_scored,
+          failure=_kick_resolved_without_goal,
+          scenario='shootGoal', max_cycles=80),
+    Skill('shootAway', (Dimension('own_goal_angle', -PI, PI, 12, wrap=True),
+                        Dimension('own_goal_dist', 0.0, 6.0, 6)),
+          v_levels=(0.0, 0.1), omega_levels=(-0.22, -0.1, 0.0, 0.1, 0.22), kick=True,
+          applicable=lambda f: f.ball_in_fingers,
+          success=_cleared,
+          failure=lambda f, p: _conceded(f, p) or (not f.ball_in_fingers and not p.kicked),
+          scenario='shootAway', max_cycles=80),
+    Skill('freeFromStall', (_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
+                            Dimension('theta', -PI, PI, 8, wrap=True)),
+          v_levels=(-0.5, 0.0, 0.5), omega_levels=(-0.5, 0.0, 0.5), kick=False,
+          applicable=lambda f: f.stalled,
+          success=lambda f, p: (p.free_cycles >= 5
+                                and math.hypot(f.x - p.start[0], f.y - p.start[1]) > FREED),
+          failure=lambda f, p: False,
+          scenario='freeFromStall', max_cycles=60),
+)}
+"""The skills by the paper's names, in the selector's fixed order."""
+SKILL_NAMES = tuple(SKILLS)

@@ -1,0 +1,268 @@
+"""The headless trainer: the hierarchy (or one skill) against the simulator, no ROS in between.
+
+``ros2 run learner_node train`` runs episodes of a scenario, both levels learning unless
+switched off, and writes one CSV row per episode; ``--skill NAME`` pre-trains one skill in its
+own scenario and ``--skill all`` pre-trains every skill, one after the other. ``--checkpoint``
+loads the learner from a file when it exists and saves it there at the end (and every
+``--checkpoint-every`` episodes). The graph's learner node runs the same objects.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import tempfile
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from learner_node.checkpoint import CheckpointError, load, save
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skills import SKILL_NAMES, SKILLS
+from sim_node.scenarios import SCENARIOS, reset
+from sim_node.world import World
+from worldmodel_node.features import compute_features
+from worldmodel_node.model import EpisodeEnd
+
+CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_against',
+              *(f'use_{name}' for name in SKILL_NAMES))
+
+
+@dataclass
+class EpisodeResult:
+    """One episode of the hierarchy."""
+
+    episode: int
+    episode_return: float
+    steps: int
+    reason: str
+    goals_for: int
+    goals_against: int
+    skill_use: Counter
+
+    def row(self) -> list:
+        """The CSV row."""
+        return [self.episode, self.episode_return, self.steps, self.reason, self.goals_for,
+                self.goals_against, *(self.skill_use[name] for name in SKILL_NAMES)]
+
+
+def play_episode(world: World, agent: HierarchicalAgent, scenario: str) -> EpisodeResult:
+    """One episode of a scenario with the hierarchy deciding every cycle."""
+    field = world.config.field
+    model = reset(world, scenario, world.done or EpisodeEnd.NONE)
+    start_for, start_against = model.goals_for, model.goals_against
+    command = agent.begin_episode(compute_features(model, field))
+    while True:
+        model = world.step(*command)
+        features = compute_features(model, field)
+        if world.done is not None:
+            agent.end_episode(features, terminal=world.done != EpisodeEnd.TIMEOUT)
+            break
+        command = agent.act(features)
+    return EpisodeResult(agent.episodes, agent.episode_return, agent.episode_steps,
+                         world.done.name, model.goals_for - start_for,
+                         model.goals_against - start_against, Counter(agent.episode_skill_use))
+
+
+def run_skill(world: World, agent: HierarchicalAgent, name: str,
+              handcoded: bool = False) -> str:
+    """One execution of a skill in its scenario: 'success', 'failure' or 'cut'.
+
+    'cut' when the episode ended first or the skill did not apply at the start. With
+    ``handcoded`` the hand-coded skill acts and the learned skill's conditions judge it (no
+    learning).
+    """
+    skill, runner, field = SKILLS[name], agent.skills[name], world.config.field
+    features = compute_features(reset(world, skill.scenario, world.done or EpisodeEnd.NONE),
+                                field)
+    if not skill.applicable(features):
+        return 'cut'
+    if handcoded:
+        runner.reset_progress(features)
+        command = skill.handcoded(features, agent.config.robot)
+    else:
+        command = runner.start(features)
+    while True:
+        features = compute_features(world.step(*command), field)
+        if handcoded:
+            outcome = runner.judge(features, command[2])
+            command = skill.handcoded(features, agent.config.robot)
+        else:
+            command, outcome = runner.step(features)
+        if outcome != 'running':
+            return outcome
+        if world.done is not None:
+            runner.abandon()
+            return 'cut'
+
+
+def success_rate(world: World, agent: HierarchicalAgent, name: str, executions: int,
+                 handcoded: bool = False) -> float:
+    """Share of successful executions among those that ran to an outcome.
+
+    The skill acts greedily and learns nothing; its switches are restored afterwards.
+    """
+    learner = agent.skills[name].learner
+    learning, params = learner.learning, learner.params
+    learner.learning, learner.params = False, replace(params, epsilon=0.0)
+    try:
+        outcomes = Counter(run_skill(world, agent, name, handcoded) for _ in range(executions))
+    finally:
+        learner.learning, learner.params = learning, params
+    judged = outcomes['success'] + outcomes['failure']
+    return outcomes['success'] / judged if judged else 0.0
+
+
+class Progress:
+    """A one-line progress bar with the live mean return, on stderr."""
+
+    def __init__(self, total: int, label: str, enabled: bool) -> None:
+        self.total, self.label, self.enabled = total, label, enabled and total > 0
+        self.start = time.monotonic()
+
+    def update(self, done: int, text: str) -> None:
+        """Redraw the bar."""
+        if not self.enabled:
+            return
+        width = 30
+        filled = width * done // self.total
+        rate = done / max(1e-9, time.monotonic() - self.start)
+        sys.stderr.write(f'\r{self.label} [{"#" * filled}{"." * (width - filled)}] '
+                         f'{done}/{self.total} {text} ({rate:.1f}/s)')
+        if done == self.total:
+            sys.stderr.write('\n')
+        sys.stderr.flush()
+
+
+def _write_csv(path: Path, rows: list[list]) -> None:
+    """Write the per-episode CSV atomically."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix='.csv.tmp')
+    try:
+        with os.fdopen(fd, 'w', newline='') as out:
+            writer = csv.writer(out)
+            writer.writerow(CSV_FIELDS)
+            writer.writerows(rows)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
+          on_episode: Callable[[EpisodeResult], None] | None = None) -> list[EpisodeResult]:
+    """Play episodes of a scenario; the results in order."""
+    results = []
+    for _ in range(episodes):
+        result = play_episode(world, agent, scenario)
+        results.append(result)
+        if on_episode is not None:
+            on_episode(result)
+    return results
+
+
+def pretrain(agent: HierarchicalAgent, world: World, names: list[str], executions: int,
+             show: bool = True) -> dict[str, float]:
+    """Pre-train skills alone in their scenarios; each skill's success rate over the last 100."""
+    rates = {}
+    for name in names:
+        bar = Progress(executions, f'{name:13s}', show)
+        recent: list[str] = []
+        for i in range(executions):
+            recent = [*recent[-99:], run_skill(world, agent, name)]
+            judged = [o for o in recent if o != 'cut']
+            rate = sum(o == 'success' for o in judged) / max(1, len(judged))
+            bar.update(i + 1, f'success {100 * rate:5.1f} %')
+        rates[name] = rate
+    return rates
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='ros2 run learner_node train',
+                                     description=__doc__.split('\n')[0])
+    parser.add_argument('--scenario', default='goalkeeper', choices=list(SCENARIOS))
+    parser.add_argument('--episodes', type=int, default=500,
+                        help='episodes (with --skill: executions per skill)')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--learn-skills', action=argparse.BooleanOptionalAction, default=True)
+    parser.add_argument('--learn-selection', action=argparse.BooleanOptionalAction,
+                        default=True)
+    parser.add_argument('--random-selection', action='store_true',
+                        help='the selector picks skills uniformly at random')
+    parser.add_argument('--interrupt', action='store_true',
+                        help='interrupt a skill when another is clearly better (not the paper)')
+    parser.add_argument('--skill', help="pre-train one skill in its scenario, or 'all'")
+    parser.add_argument('--checkpoint', type=Path, help='load from (if it exists) and save to')
+    parser.add_argument('--checkpoint-every', type=int, default=100,
+                        help='save every N episodes as well (0: only at the end)')
+    parser.add_argument('--fallback', action='store_true',
+                        help='load the previous checkpoint when the newest is unreadable')
+    parser.add_argument('--out', type=Path, help='directory for episodes.csv')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run learner_node train``."""
+    parser = _parser()
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.episodes <= 0 or args.checkpoint_every < 0:
+        parser.error('--episodes must be positive and --checkpoint-every not negative')
+    if args.skill and args.skill != 'all' and args.skill not in SKILLS:
+        parser.error(f"--skill must be one of {', '.join(SKILL_NAMES)} or 'all'")
+    config = AgentConfig(learn_skills=args.learn_skills, learn_selection=args.learn_selection,
+                         random_selection=args.random_selection, interrupt=args.interrupt)
+    agent = HierarchicalAgent(config, seed=args.seed)
+    if args.checkpoint is not None and (args.checkpoint.exists() or args.fallback):
+        try:
+            load(agent, args.checkpoint, fallback=args.fallback)
+        except CheckpointError as exc:
+            print(f'train: {exc}', file=sys.stderr)
+            return 1
+        agent.config.learn_skills, agent.config.learn_selection = (args.learn_skills,
+                                                                   args.learn_selection)
+        agent.config.random_selection, agent.config.interrupt = (args.random_selection,
+                                                                 args.interrupt)
+        agent.apply_switches()
+        print(f'train: loaded {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
+    world = World(seed=args.seed)
+
+    if args.skill:
+        names = list(SKILL_NAMES) if args.skill == 'all' else [args.skill]
+        rates = pretrain(agent, world, names, args.episodes, show=not args.quiet)
+        for name, rate in rates.items():
+            print(f'{name}: success {100 * rate:.1f} % over the last 100 executions')
+    else:
+        bar = Progress(args.episodes, args.scenario, not args.quiet)
+        rows: list[list] = []
+        returns: list[float] = []
+
+        def on_episode(result: EpisodeResult) -> None:
+            rows.append(result.row())
+            returns.append(result.episode_return)
+            recent = returns[-100:]
+            bar.update(len(rows), f'mean return {sum(recent) / len(recent):7.1f}')
+            if (args.checkpoint is not None and args.checkpoint_every
+                    and len(rows) % args.checkpoint_every == 0):
+                save(agent, args.checkpoint)
+            if args.out is not None and len(rows) % 50 == 0:
+                _write_csv(args.out / 'episodes.csv', rows)
+
+        train(agent, world, args.scenario, args.episodes, on_episode)
+        if args.out is not None:
+            _write_csv(args.out / 'episodes.csv', rows)
+        goals = sum(r[4] for r in rows)
+        print(f'{args.scenario}: {len(rows)} episodes, mean return of the last 100 '
+              f'{sum(returns[-100:]) / len(returns[-100:]):.1f}, {goals} goals')
+    if args.checkpoint is not None:
+        save(agent, args.checkpoint)
+        print(f'train: saved {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

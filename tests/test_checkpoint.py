@@ -1,0 +1,122 @@
+"""Checkpoints: exact round trip, survival of a kill, clear refusals, the previous one kept."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from learner_node.checkpoint import CheckpointError, load, previous_path, save
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.trainer import play_episode
+from sim_node.world import World
+
+
+def trained(seed: int = 0, episodes: int = 3) -> tuple[HierarchicalAgent, World]:
+    agent, world = HierarchicalAgent(seed=seed), World(seed=seed)
+    for _ in range(episodes):
+        play_episode(world, agent, 'goalkeeper')
+    return agent, world
+
+
+def same_weights(a: HierarchicalAgent, b: HierarchicalAgent) -> bool:
+    return np.array_equal(a.selector.weights, b.selector.weights) and all(
+        np.array_equal(a.skills[n].learner.weights, b.skills[n].learner.weights)
+        for n in a.skills)
+
+
+def test_round_trip_is_exact_and_the_next_actions_are_the_same(tmp_path: Path) -> None:
+    agent, _ = trained()
+    save(agent, tmp_path / 'ck.npz')
+    copy = HierarchicalAgent(seed=99)
+    assert load(copy, tmp_path / 'ck.npz') == tmp_path / 'ck.npz'
+    assert same_weights(agent, copy)
+    assert (copy.episodes, copy.total_steps) == (agent.episodes, agent.total_steps)
+    assert copy.owning_choices == agent.owning_choices
+    assert [copy.skills[n].steps for n in copy.skills] == [agent.skills[n].steps
+                                                            for n in agent.skills]
+    # Same weights, same generator state: the same episode, return for return.
+    a = play_episode(World(seed=5), agent, 'goalkeeper')
+    b = play_episode(World(seed=5), copy, 'goalkeeper')
+    assert (a.episode_return, a.steps, a.skill_use) == (b.episode_return, b.steps, b.skill_use)
+
+
+def test_saving_keeps_the_previous_checkpoint_and_fallback_uses_it(tmp_path: Path) -> None:
+    path = tmp_path / 'ck.npz'
+    agent, world = trained(episodes=1)
+    save(agent, path)
+    first_episodes = agent.episodes
+    play_episode(world, agent, 'goalkeeper')
+    save(agent, path)
+    assert previous_path(path).is_file()
+    path.write_bytes(path.read_bytes()[:1000])  # the newest is damaged
+    with pytest.raises(CheckpointError, match='truncated or corrupt'):
+        load(HierarchicalAgent(), path)
+    restored = HierarchicalAgent()
+    assert load(restored, path, fallback=True) == previous_path(path)
+    assert restored.episodes == first_episodes
+
+
+@pytest.mark.parametrize('damage', ['truncate', 'garbage', 'empty'])
+def test_a_damaged_file_is_refused_with_its_name_and_loads_nothing(tmp_path: Path,
+                                                                   damage: str) -> None:
+    path = tmp_path / 'ck.npz'
+    save(trained(episodes=1)[0], path)
+    data = path.read_bytes()
+    path.write_bytes({'truncate': data[: len(data) // 2], 'garbage': b'\x00' * 4096,
+                      'empty': b''}[damage])
+    fresh = HierarchicalAgent(seed=3)
+    before = fresh.selector.weights.copy()
+    with pytest.raises(CheckpointError, match=str(path)):
+        load(fresh, path)
+    assert np.array_equal(fresh.selector.weights, before) and fresh.episodes == 0
+
+
+def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / 'ck.npz'
+    agent = HierarchicalAgent(AgentConfig(selector_table_size=1024))
+    save(agent, path)
+    with pytest.raises(CheckpointError, match='shape'):
+        load(HierarchicalAgent(), path)
+    with pytest.raises(CheckpointError, match='no such checkpoint'):
+        load(HierarchicalAgent(), tmp_path / 'missing.npz')
+
+
+SAVER = """
+import sys
+from learner_node.checkpoint import save
+from learner_node.hierarchy import HierarchicalAgent
+agent = HierarchicalAgent(seed=1)
+print('ready', flush=True)
+i = 0
+while True:
+    agent.episodes = i
+    agent.selector.weights[:] = i
+    save(agent, sys.argv[1])
+    i += 1
+"""
+
+
+def test_a_kill_during_saving_leaves_a_complete_checkpoint(tmp_path: Path) -> None:
+    path = tmp_path / 'ck.npz'
+    for delay in (0.3, 0.45, 0.6):
+        proc = subprocess.Popen([sys.executable, '-c', SAVER, str(path)],
+                                stdout=subprocess.PIPE, text=True)
+        try:
+            assert proc.stdout.readline() == 'ready\n'
+            time.sleep(delay)  # let it save a number of times, then kill it mid-way
+            os.kill(proc.pid, signal.SIGKILL)
+        finally:
+            proc.kill()
+            proc.wait()
+        agent = HierarchicalAgent()
+        load(agent, path)
+        assert np.all(agent.selector.weights == agent.episodes)
+    save(agent, path)  # the next save clears what the killed ones left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['ck.npz', 'ck.npz.prev']

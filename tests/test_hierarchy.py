@@ -1,0 +1,88 @@
+"""The hierarchy: skills applied where they apply, switches that switch, counters that count."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skills import SKILL_NAMES
+from learner_node.trainer import play_episode
+from sim_node.world import World
+from worldmodel_node.features import Features
+
+
+def weights(agent: HierarchicalAgent) -> dict[str, np.ndarray]:
+    out = {name: r.learner.weights.copy() for name, r in agent.skills.items()}
+    out['selector'] = agent.selector.weights.copy()
+    return out
+
+
+def changed(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> set[str]:
+    return {name for name in a if not np.array_equal(a[name], b[name])}
+
+
+def test_both_levels_learn_at_the_same_time() -> None:
+    agent, world = HierarchicalAgent(seed=1), World(seed=1)
+    before = weights(agent)
+    results = [play_episode(world, agent, 'goalkeeper') for _ in range(5)]
+    moved = changed(before, weights(agent))
+    assert 'selector' in moved and len(moved - {'selector'}) >= 3
+    assert agent.episodes == 5 and agent.total_steps == sum(r.steps for r in results)
+    assert all(r.reason in {'GOAL_FOR', 'GOAL_AGAINST', 'TIMEOUT'} for r in results)
+
+
+def test_learning_switches_are_independent() -> None:
+    for learn_skills, learn_selection in ((False, True), (True, False), (False, False)):
+        agent = HierarchicalAgent(AgentConfig(learn_skills=learn_skills,
+                                              learn_selection=learn_selection), seed=2)
+        world = World(seed=2)
+        before = weights(agent)
+        for _ in range(3):
+            play_episode(world, agent, 'goalkeeper')
+        moved = changed(before, weights(agent))
+        assert ('selector' in moved) == learn_selection
+        assert bool(moved - {'selector'}) == learn_skills
+
+
+def test_only_applicable_skills_are_chosen() -> None:
+    agent = HierarchicalAgent(AgentConfig(random_selection=True), seed=3)
+    held = Features(ball_visible=True, ball_in_fingers=True, goal_dist=5.0)
+    lost = Features(ball_visible=False)
+    for _ in range(50):
+        agent.begin_episode(held)
+        assert agent.active in {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}
+        agent.begin_episode(lost)
+        assert agent.active == 'searchBall'
+    assert set(agent.owning_choices) == {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}
+
+
+def test_random_selection_spreads_choices_and_still_learns_skills() -> None:
+    agent, world = HierarchicalAgent(AgentConfig(random_selection=True), seed=4), World(seed=4)
+    use = Counter()
+    for _ in range(6):
+        use += play_episode(world, agent, 'goalkeeper').skill_use
+    assert len(use) >= 5
+
+
+def test_abandon_closes_steps_without_learning() -> None:
+    agent = HierarchicalAgent(seed=5)
+    f = Features(ball_visible=True, ball_dist=2.0)
+    agent.begin_episode(f)
+    agent.act(f)
+    before = weights(agent)
+    agent.abandon()
+    assert agent.active is None and not agent.selector.active
+    assert not changed(before, weights(agent))
+    agent.act(Features(ball_visible=True, ball_dist=1.9))  # starts afresh, no jump learned
+    assert agent.active == 'approachBall'
+
+
+def test_interruption_is_off_by_default_and_can_be_switched_on() -> None:
+    assert not AgentConfig().interrupt
+    agent, world = HierarchicalAgent(AgentConfig(interrupt=True, interrupt_margin=0.0),
+                                     seed=6), World(seed=6)
+    result = play_episode(world, agent, 'goalkeeper')
+    assert result.steps > 0 and sum(result.skill_use.values()) >= 1
+    assert set(result.skill_use) <= set(SKILL_NAMES)

@@ -1,0 +1,52 @@
+"""The headless trainer's command line: pre-training, games, CSV, checkpoints, bad arguments."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+from pathlib import Path
+
+from conftest import ROS2
+
+from learner_node.trainer import CSV_FIELDS
+
+
+def train(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([ROS2, 'run', 'learner_node', 'train', '--quiet', *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_pretrain_then_play_with_the_checkpoint(tmp_path: Path) -> None:
+    checkpoint = tmp_path / 'learner.npz'
+    pre = train('--skill', 'approachBall', '--episodes', '60', '--checkpoint', str(checkpoint))
+    assert pre.returncode == 0, pre.stderr
+    assert 'approachBall: success' in pre.stdout and checkpoint.is_file()
+    game = train('--scenario', 'goalkeeper', '--episodes', '4', '--seed', '2',
+                 '--checkpoint', str(checkpoint), '--out', str(tmp_path / 'out'))
+    assert game.returncode == 0, game.stderr
+    assert f'loaded {checkpoint} (episode 0)' in game.stderr
+    assert f'saved {checkpoint} (episode 4)' in game.stderr
+    rows = list(csv.reader((tmp_path / 'out' / 'episodes.csv').open()))
+    assert tuple(rows[0]) == CSV_FIELDS and len(rows) == 5
+    assert [int(r[0]) for r in rows[1:]] == [1, 2, 3, 4]
+    again = train('--scenario', 'goalkeeper', '--episodes', '2', '--checkpoint', str(checkpoint))
+    assert f'saved {checkpoint} (episode 6)' in again.stderr  # the counter carries on
+
+
+def test_same_seed_same_returns(tmp_path: Path) -> None:
+    def returns(out: Path) -> list[str]:
+        result = train('--episodes', '3', '--seed', '7', '--out', str(out))
+        assert result.returncode == 0, result.stderr
+        return [r[1] for r in csv.reader((out / 'episodes.csv').open())][1:]
+    assert returns(tmp_path / 'a') == returns(tmp_path / 'b')
+
+
+def test_bad_arguments_and_checkpoints_are_refused(tmp_path: Path) -> None:
+    bad = train('--skill', 'juggleBall')
+    assert bad.returncode == 2 and '--skill must be one of' in bad.stderr
+    assert train('--episodes', '0').returncode == 2
+    broken = tmp_path / 'broken.npz'
+    broken.write_bytes(b'not a checkpoint')
+    result = train('--episodes', '1', '--checkpoint', str(broken))
+    assert result.returncode == 1 and str(broken) in result.stderr
+    assert broken.read_bytes() == b'not a checkpoint'  # nothing overwritten
