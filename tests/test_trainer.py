@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 import subprocess
 from pathlib import Path
 
@@ -18,9 +19,12 @@ def train(*args: str) -> subprocess.CompletedProcess:
 
 def test_pretrain_then_play_with_the_checkpoint(tmp_path: Path) -> None:
     checkpoint = tmp_path / 'learner.npz'
-    pre = train('--skill', 'approachBall', '--episodes', '60', '--checkpoint', str(checkpoint))
+    pre = train('--skill', 'approachBall', '--episodes', '60', '--checkpoint', str(checkpoint),
+                '--collisions')
     assert pre.returncode == 0, pre.stderr
     assert 'approachBall: success' in pre.stdout and checkpoint.is_file()
+    assert re.search(r'approachBall: [\d,]+ tiles seen in a table of 16,384, hash collision '
+                     r'rate [\d.]+ %', pre.stdout)
     game = train('--scenario', 'goalkeeper', '--episodes', '4', '--seed', '2',
                  '--checkpoint', str(checkpoint), '--out', str(tmp_path / 'out'))
     assert game.returncode == 0, game.stderr

@@ -89,6 +89,12 @@ class TileCoder:
                 self._keys_seen.setdefault((t, *row.tolist()), int(index[t]))
         return index
 
+    def tiles_seen(self) -> int:
+        """Distinct tiles seen since ``track_collisions()``."""
+        if self._keys_seen is None:
+            raise RuntimeError('call track_collisions() before tiles_seen()')
+        return len(self._keys_seen)
+
     def collision_rate(self) -> float:
         """Share of distinct tiles seen that share their table entry with another tile.
 

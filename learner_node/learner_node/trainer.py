@@ -203,6 +203,9 @@ def _parser() -> argparse.ArgumentParser:
                         help='load the previous checkpoint when the newest is unreadable')
     parser.add_argument('--out', type=Path, help='directory for episodes.csv')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
+    parser.add_argument('--collisions', action='store_true',
+                        help='track every tile seen and report how full each table is and '
+                             'its hash collision rate (slower)')
     return parser
 
 
@@ -230,6 +233,11 @@ def main(argv: list[str] | None = None) -> int:
         agent.apply_switches()
         print(f'train: loaded {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
     world = World(seed=args.seed)
+    coders = {name: r.learner.coder for name, r in agent.skills.items()}
+    coders['selector'] = agent.selector.coder
+    if args.collisions:
+        for coder in coders.values():
+            coder.track_collisions()
 
     if args.skill:
         names = list(SKILL_NAMES) if args.skill == 'all' else [args.skill]
@@ -258,6 +266,10 @@ def main(argv: list[str] | None = None) -> int:
         goals = sum(r[4] for r in rows)
         print(f'{args.scenario}: {len(rows)} episodes, mean return of the last 100 '
               f'{sum(returns[-100:]) / len(returns[-100:]):.1f}, {goals} goals')
+    if args.collisions:
+        for name, coder in coders.items():
+            print(f'{name}: {coder.tiles_seen():,} tiles seen in a table of {coder.size:,}, '
+                  f'hash collision rate {100 * coder.collision_rate():.1f} %')
     if args.checkpoint is not None:
         save(agent, args.checkpoint)
         print(f'train: saved {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
