@@ -117,7 +117,7 @@ def success_rate(world: World, agent: HierarchicalAgent, name: str, executions: 
     return outcomes['success'] / judged if judged else 0.0
 
 
-class Progress:
+class ProgressBar:
     """A one-line progress bar with the live mean return, on stderr."""
 
     def __init__(self, total: int, label: str, enabled: bool) -> None:
@@ -170,7 +170,7 @@ def pretrain(agent: HierarchicalAgent, world: World, names: list[str], execution
     """Pre-train skills alone in their scenarios; each skill's success rate over the last 100."""
     rates = {}
     for name in names:
-        bar = Progress(executions, f'{name:13s}', show)
+        bar = ProgressBar(executions, f'{name:13s}', show)
         recent: list[str] = []
         for i in range(executions):
             recent = [*recent[-99:], run_skill(world, agent, name)]
@@ -245,7 +245,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, rate in rates.items():
             print(f'{name}: success {100 * rate:.1f} % over the last 100 executions')
     else:
-        bar = Progress(args.episodes, args.scenario, not args.quiet)
+        bar = ProgressBar(args.episodes, args.scenario, not args.quiet)
         rows: list[list] = []
         returns: list[float] = []
 
