@@ -17,7 +17,7 @@ from collections.abc import Callable
 from sim_node.config import RobotConfig
 from worldmodel_node.features import Features, compute_features
 from worldmodel_node.field import FieldConfig
-from worldmodel_node.geometry import egocentric
+from worldmodel_node.geometry import egocentric, wrap_angle
 from worldmodel_node.model import WorldModel
 
 Action = tuple[float, float, bool]
@@ -84,7 +84,7 @@ def shoot_goal(f: Features, robot: RobotConfig) -> Action:
 
 def shoot_away(f: Features, robot: RobotConfig) -> Action:
     """Turn away from the own goal and kick the ball clear."""
-    away = math.remainder(f.own_goal_angle + math.pi, math.tau)
+    away = wrap_angle(f.own_goal_angle + math.pi)
     return (0.1 * robot.max_v, _clip(2.0 * away, HOLD_TURN * robot.max_omega),
             abs(away) < math.radians(30.0))
 

@@ -5,11 +5,9 @@ The ball through the camera, robots through the laser scanner, its own pose from
 
 from __future__ import annotations
 
-import math
-
 from sim_node.config import SensorConfig
 from sim_node.noise import Noise
-from worldmodel_node.geometry import egocentric
+from worldmodel_node.geometry import egocentric, wrap_angle
 from worldmodel_node.model import Opponent, OpponentRole
 
 
@@ -30,9 +28,8 @@ class Perception:
     def own_pose(self, x: float, y: float, theta: float) -> tuple[float, float, float]:
         """Localised pose (m, m, rad), noisy; the heading is wrapped to (-pi, pi]."""
         s, n = self.sensor, self._noise
-        heading = math.remainder(theta + n.normal(s.heading_sigma), math.tau)
-        return x + n.normal(s.pose_sigma), y + n.normal(s.pose_sigma), (
-            math.pi if heading == -math.pi else heading)
+        heading = wrap_angle(theta + n.normal(s.heading_sigma))
+        return x + n.normal(s.pose_sigma), y + n.normal(s.pose_sigma), heading
 
     def velocity(self, value: float) -> float:
         """A measured velocity, noisy."""
@@ -55,8 +52,7 @@ class Perception:
         s, n = self.sensor, self._noise
         if not in_view(x, y, theta, rx, ry, s.robot_fov, s.robot_range):
             return None
-        heading = math.remainder(rtheta + n.normal(s.heading_sigma * 3), math.tau)
         return Opponent(id=track_id, role=role, x=rx + n.normal(s.robot_sigma),
                         y=ry + n.normal(s.robot_sigma),
-                        theta=math.pi if heading == -math.pi else heading,
+                        theta=wrap_angle(rtheta + n.normal(s.heading_sigma * 3)),
                         vx=rvx + n.normal(s.velocity_sigma), vy=rvy + n.normal(s.velocity_sigma))

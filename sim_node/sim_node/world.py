@@ -21,6 +21,7 @@ from sim_node.config import CYCLE_DT, NORMAL_KICKER, SUBSTEPS, KickerConfig, Wor
 from sim_node.drive import clamp_command, drive_velocities
 from sim_node.noise import Noise
 from sim_node.perception import Perception
+from worldmodel_node.geometry import wrap_angle
 from worldmodel_node.model import EpisodeEnd, OpponentRole, WorldModel
 
 Controller = Callable[[WorldModel], tuple[float, float, bool]]
@@ -55,7 +56,7 @@ class Robot:
     def pose(self) -> tuple[float, float, float]:
         """True pose (m, m, rad in (-pi, pi])."""
         x, y = self.body.position
-        return x, y, math.remainder(self.body.angle, math.tau)
+        return x, y, wrap_angle(self.body.angle)
 
 
 @dataclass
@@ -385,10 +386,10 @@ class World:
 def _mirror(model: WorldModel) -> None:
     """Turn a world model into the frame of a robot attacking the other goal (in place)."""
     model.x, model.y = -model.x, -model.y
-    model.theta = math.remainder(model.theta + math.pi, math.tau)
+    model.theta = wrap_angle(model.theta + math.pi)
     model.ball_x, model.ball_y = -model.ball_x, -model.ball_y
     model.ball_vx, model.ball_vy = -model.ball_vx, -model.ball_vy
     model.goals_for, model.goals_against = model.goals_against, model.goals_for
     for o in model.opponents:
         o.x, o.y, o.vx, o.vy = -o.x, -o.y, -o.vx, -o.vy
-        o.theta = math.remainder(o.theta + math.pi, math.tau)
+        o.theta = wrap_angle(o.theta + math.pi)
