@@ -1,0 +1,148 @@
+"""The world-model node's logic: validation, source following, tracking, events, staleness."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim_node.scenarios import reset
+from sim_node.world import World
+from soccer_interfaces.msg import WorldState
+from worldmodel_node import processing as p
+from worldmodel_node.features import compute_features
+from worldmodel_node.model import EpisodeEnd, Opponent, WorldModel
+
+
+def model(**fields: object) -> WorldModel:
+    base = {'stamp': 1.0, 'source': 'sim/a', 'cycle': 10, 'episode': 1, 'x': -1.0,
+            'ball_visible': True, 'ball_x': 1.0, 'ball_y': 0.5}
+    base.update(fields)
+    return WorldModel(**base)
+
+
+def test_event_bits_are_those_of_the_message() -> None:
+    assert (p.EVENT_GOAL_FOR, p.EVENT_GOAL_AGAINST, p.EVENT_EPISODE_START,
+            p.EVENT_SOURCE_CHANGED, p.EVENT_TIMEOUT, p.EVENT_STALE_END) == (
+        WorldState.EVENT_GOAL_FOR, WorldState.EVENT_GOAL_AGAINST,
+        WorldState.EVENT_EPISODE_START, WorldState.EVENT_SOURCE_CHANGED,
+        WorldState.EVENT_TIMEOUT, WorldState.EVENT_STALE_END)
+
+
+@pytest.mark.parametrize(('bad', 'reason'), [
+    ({'x': math.nan}, p.NON_FINITE), ({'ball_vy': math.inf}, p.NON_FINITE),
+    ({'opponents': [Opponent(x=math.nan)]}, p.NON_FINITE),
+    ({'x': 7.0}, p.OUT_OF_FIELD), ({'ball_y': -4.0}, p.OUT_OF_FIELD),
+    ({'opponents': [Opponent(x=0.0, y=9.0)]}, p.OUT_OF_FIELD),
+    ({'v': 100.0}, p.BAD_VALUE), ({'stamp': -1.0}, p.BAD_VALUE),
+])
+def test_bad_world_models_are_rejected_with_a_counted_reason(bad: dict, reason: str) -> None:
+    proc = p.WorldModelProcessor()
+    result = proc.process(model(**bad), now=0.0)
+    assert isinstance(result, p.Rejected) and result.reason == reason
+    assert proc.rejections == {reason: 1}
+    assert isinstance(proc.process(model(), now=0.0), p.WorldStateData)
+
+
+def test_an_unseen_ball_may_be_anywhere_and_a_goal_box_is_inside() -> None:
+    proc = p.WorldModelProcessor()
+    assert isinstance(proc.process(model(ball_visible=False, ball_x=99.0), 0.0), p.WorldStateData)
+    assert isinstance(proc.process(model(stamp=1.1, ball_x=4.8, ball_y=0.0), 0.1),
+                      p.WorldStateData)
+
+
+def test_stamps_must_rise() -> None:
+    proc = p.WorldModelProcessor()
+    proc.process(model(stamp=2.0), 0.0)
+    assert proc.process(model(stamp=2.0), 0.1).reason == p.STAMP_NOT_RISING
+    assert proc.process(model(stamp=1.5), 0.1).reason == p.STAMP_NOT_RISING
+    assert isinstance(proc.process(model(stamp=2.1), 0.1), p.WorldStateData)
+
+
+def test_auto_follows_the_first_live_source_and_never_mixes() -> None:
+    proc = p.WorldModelProcessor()
+    first = proc.process(model(source='sim/a'), 0.0)
+    assert first.events & p.EVENT_EPISODE_START and proc.followed == 'sim/a'
+    other = proc.process(model(source='robot/b', stamp=1.05), 0.05)
+    assert other.reason == p.OTHER_SOURCE and proc.other_sources == {'robot/b': 1}
+    assert isinstance(proc.process(model(stamp=1.1), 0.1), p.WorldStateData)
+    # The followed source falls silent: after the stale timeout the other one takes over.
+    switched = proc.process(model(source='robot/b', stamp=0.5, episode=7), 0.5)
+    assert switched.events & p.EVENT_SOURCE_CHANGED and switched.events & p.EVENT_EPISODE_START
+    assert proc.followed == 'robot/b'
+
+
+def test_a_pinned_source_is_the_only_one() -> None:
+    proc = p.WorldModelProcessor(source='robot/b')
+    assert proc.process(model(source='sim/a'), 0.0).reason == p.OTHER_SOURCE
+    assert proc.process(model(source='sim/a'), 10.0).reason == p.OTHER_SOURCE  # even later
+    assert isinstance(proc.process(model(source='robot/b'), 10.0), p.WorldStateData)
+
+
+def test_episode_goal_and_timeout_events() -> None:
+    proc = p.WorldModelProcessor()
+    proc.process(model(), 0.0)
+    assert proc.process(model(stamp=1.1), 0.1).events == 0
+    goal = proc.process(model(stamp=1.2, goals_for=1), 0.2)
+    assert goal.events == p.EVENT_GOAL_FOR
+    new = proc.process(model(stamp=1.3, episode=2, goals_for=1,
+                             last_episode_end=EpisodeEnd.TIMEOUT), 0.3)
+    assert new.events == p.EVENT_EPISODE_START | p.EVENT_TIMEOUT
+    assert proc.process(model(stamp=1.4, episode=2, goals_for=1, goals_against=1),
+                        0.4).events == p.EVENT_GOAL_AGAINST
+
+
+def test_silence_makes_one_stale_state_and_the_next_model_ends_it() -> None:
+    proc = p.WorldModelProcessor()
+    assert proc.check_stale(5.0) is None  # nothing to be stale about yet
+    proc.process(model(), 0.0)
+    assert proc.check_stale(0.25) is None
+    stale = proc.check_stale(0.31)
+    assert stale is not None and stale.stale and not stale.valid
+    assert proc.check_stale(0.5) is None  # reported once
+    back = proc.process(model(stamp=1.5), 0.6)
+    assert back.valid and back.events & p.EVENT_STALE_END
+
+
+def test_an_unseen_ball_is_remembered_for_a_while_then_forgotten() -> None:
+    proc = p.WorldModelProcessor()
+    proc.process(model(ball_vx=1.0), 0.0)
+    gone = proc.process(model(stamp=1.5, ball_visible=False, ball_x=0.0), 0.5)
+    f = gone.features
+    assert f.ball_remembered and not f.ball_visible
+    # Predicted on along its velocity: 1.5 m ahead of the robot plus 0.5 s at 1 m/s.
+    assert f.ball_dist == pytest.approx(math.hypot(2.5, 0.5), abs=1e-6)
+    forgotten = proc.process(model(stamp=2.6, ball_visible=False), 1.6)
+    assert not forgotten.features.ball_remembered and forgotten.features.ball_dist == 0.0
+
+
+def test_the_tracker_filters_noise_and_estimates_a_rolling_ball() -> None:
+    rng = np.random.default_rng(0)
+    proc = p.WorldModelProcessor()
+    raw_err, tracked_err, raw_verr, tracked_verr = [], [], [], []
+    for k in range(60):
+        t = 1.0 + 0.1 * k
+        true_x = -2.0 + 0.8 * (t - 1.0)
+        m = model(stamp=t, ball_x=true_x + rng.normal(0, 0.1), ball_y=rng.normal(0, 0.1),
+                  ball_vx=0.8 + rng.normal(0, 0.1), ball_vy=rng.normal(0, 0.1), x=-4.0)
+        state = proc.process(m, t)
+        f = state.features
+        bx = m.x + f.ball_dist * math.cos(f.ball_angle)
+        if k > 10:
+            raw_err.append(abs(m.ball_x - true_x))
+            tracked_err.append(abs(bx - true_x))
+            raw_verr.append(abs(m.ball_vx - 0.8))
+            tracked_verr.append(abs(f.ball_vx - 0.8))
+    assert np.mean(tracked_err) < 0.85 * np.mean(raw_err)
+    assert np.mean(tracked_verr) < 0.7 * np.mean(raw_verr)
+    assert np.mean(tracked_verr) < 0.05
+
+
+def test_features_of_a_clean_simulated_model_are_the_shared_ones() -> None:
+    world = World(seed=3)
+    m = reset(world, 'approachBall')
+    state = p.WorldModelProcessor().process(m, 0.0)
+    assert state.features == compute_features(m, world.config.field)
+    assert replace(state, features=None).cycle == m.cycle

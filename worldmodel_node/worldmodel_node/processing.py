@@ -1,0 +1,229 @@
+"""From world models to world states: validation, source following, tracking, events, features.
+
+``WorldModelProcessor`` is the world-model node's logic without ROS: every incoming world model
+is validated (finite values, inside the field, stamps rising, the followed source) and either
+rejected with a counted reason or turned into a ``WorldState`` — the ball filtered and, when it
+is out of view, remembered for a while; events (episode start, goals, timeout, source changed,
+end of a stale gap) raised; the learner's features computed by ``compute_features``. A silent
+input makes ``check_stale`` produce an invalid, stale state once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field, replace
+
+from worldmodel_node.features import Features, compute_features
+from worldmodel_node.field import FieldConfig
+from worldmodel_node.model import EpisodeEnd, WorldModel
+
+AUTO = 'auto'
+"""Source policy: follow the first live source."""
+
+# Event bits: the values of WorldState.EVENT_* of the message.
+EVENT_GOAL_FOR = 1
+EVENT_GOAL_AGAINST = 2
+EVENT_EPISODE_START = 4
+EVENT_SOURCE_CHANGED = 8
+EVENT_TIMEOUT = 16
+EVENT_STALE_END = 32
+
+# Rejection reasons, as counted and reported.
+NON_FINITE = 'non_finite'
+OUT_OF_FIELD = 'out_of_field'
+STAMP_NOT_RISING = 'stamp_not_rising'
+OTHER_SOURCE = 'other_source'
+BAD_VALUE = 'bad_value'
+REASONS = (NON_FINITE, OUT_OF_FIELD, STAMP_NOT_RISING, OTHER_SOURCE, BAD_VALUE)
+
+_FLOATS = ('stamp', 'x', 'y', 'theta', 'v', 'omega', 'ball_x', 'ball_y', 'ball_vx', 'ball_vy')
+
+
+@dataclass(frozen=True)
+class ProcessingConfig:
+    """How world models are checked and tracked."""
+
+    field: FieldConfig = field(default_factory=FieldConfig)
+    field_margin: float = 0.3
+    """Positions may lie this far outside the walls (localisation noise), metres."""
+    max_speed: float = 20.0
+    """Faster robots or balls are not believed, metres per second."""
+    stale_timeout: float = 0.3
+    """Seconds without an accepted world model after which the state is stale."""
+    ball_memory: float = 1.0
+    """Seconds an unseen ball is remembered (then forgotten), since it was last seen."""
+    ball_smoothing: float = 0.6
+    """Weight of a new ball sighting against the prediction from the track (1 = no filter)."""
+    ball_velocity_smoothing: float = 0.3
+    """Weight of a newly measured ball velocity against the track's (1 = no filter)."""
+
+
+@dataclass
+class WorldStateData:
+    """The dataclass mirror of ``soccer_interfaces/WorldState``."""
+
+    stamp: float = 0.0
+    source: str = ''
+    cycle: int = 0
+    episode: int = 0
+    valid: bool = False
+    stale: bool = False
+    events: int = 0
+    last_episode_end: EpisodeEnd = EpisodeEnd.NONE
+    features: Features = field(default_factory=Features)
+
+
+@dataclass
+class Rejected:
+    """A world model that was not accepted, and why."""
+
+    reason: str
+    detail: str
+
+
+def validate(model: WorldModel, config: ProcessingConfig) -> Rejected | None:
+    """Why a world model cannot be used, or None when its values are sound."""
+    for name in _FLOATS:
+        if not math.isfinite(getattr(model, name)):
+            return Rejected(NON_FINITE, f'{name} is {getattr(model, name)}')
+    for i, o in enumerate(model.opponents):
+        for name in ('x', 'y', 'theta', 'vx', 'vy'):
+            if not math.isfinite(getattr(o, name)):
+                return Rejected(NON_FINITE, f'opponents[{i}].{name} is {getattr(o, name)}')
+    if model.stamp < 0 or model.cycle < 0 or model.episode < 0:
+        return Rejected(BAD_VALUE, 'negative stamp, cycle or episode')
+    f, margin = config.field, config.field_margin
+    if not f.inside(model.x, model.y, margin):
+        return Rejected(OUT_OF_FIELD, f'robot at ({model.x:.2f}, {model.y:.2f})')
+    if model.ball_visible and not f.inside(model.ball_x, model.ball_y, margin):
+        return Rejected(OUT_OF_FIELD, f'ball at ({model.ball_x:.2f}, {model.ball_y:.2f})')
+    for i, o in enumerate(model.opponents):
+        if not f.inside(o.x, o.y, margin):
+            return Rejected(OUT_OF_FIELD, f'opponents[{i}] at ({o.x:.2f}, {o.y:.2f})')
+    speeds = [abs(model.v), math.hypot(model.ball_vx, model.ball_vy) if model.ball_visible
+              else 0.0, *(math.hypot(o.vx, o.vy) for o in model.opponents)]
+    if max(speeds) > config.max_speed:
+        return Rejected(BAD_VALUE, f'a speed of {max(speeds):.1f} m/s')
+    return None
+
+
+class BallTracker:
+    """Filters the ball's sightings and remembers an unseen ball for a while."""
+
+    def __init__(self, config: ProcessingConfig) -> None:
+        self.config = config
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the ball (new episode or another source)."""
+        self._track: tuple[float, float, float, float] | None = None
+        self._seen_at = -math.inf
+        self._stamp = 0.0
+
+    def update(self, model: WorldModel) -> tuple[float, float, float, float, bool] | None:
+        """(x, y, vx, vy, remembered) of the ball now, or None when nothing is known of it."""
+        dt = model.stamp - self._stamp if self._track is not None else 0.0
+        self._stamp = model.stamp
+        if model.ball_visible:
+            if self._track is None or dt <= 0.0:
+                self._track = (model.ball_x, model.ball_y, model.ball_vx, model.ball_vy)
+            else:
+                x, y, vx, vy = self._track
+                k, kv = self.config.ball_smoothing, self.config.ball_velocity_smoothing
+                px, py = x + vx * dt, y + vy * dt
+                self._track = (px + k * (model.ball_x - px), py + k * (model.ball_y - py),
+                               vx + kv * (model.ball_vx - vx), vy + kv * (model.ball_vy - vy))
+            self._seen_at = model.stamp
+            return (*self._track, False)
+        if self._track is None or model.stamp - self._seen_at > self.config.ball_memory:
+            self._track = None
+            return None
+        x, y, vx, vy = self._track
+        self._track = (x + vx * dt, y + vy * dt, vx, vy)
+        return (*self._track, True)
+
+
+class WorldModelProcessor:
+    """Validates, follows one source, tracks, raises events and computes the features."""
+
+    def __init__(self, config: ProcessingConfig | None = None, source: str = AUTO) -> None:
+        self.config = config or ProcessingConfig()
+        self.source_policy = source
+        self.followed: str | None = None if source == AUTO else source
+        """The source being followed (None until the first one, under 'auto')."""
+        self.rejections: Counter = Counter()
+        """Rejected world models by reason."""
+        self.other_sources: Counter = Counter()
+        """World models seen from sources not followed, by source."""
+        self._tracker = BallTracker(self.config)
+        self._last: WorldModel | None = None
+        self._last_time = -math.inf
+        self._stale = False
+
+    def set_source(self, source: str) -> None:
+        """Change the source policy ('auto' or a source id); takes effect with the next model."""
+        self.source_policy = source
+        self.followed = None if source == AUTO else source
+
+    def _source_ok(self, model: WorldModel, now: float) -> bool:
+        if self.followed is None:
+            return True
+        if model.source == self.followed:
+            return True
+        # Under 'auto' a silent followed source gives way to a live other one.
+        return self.source_policy == AUTO and now - self._last_time > self.config.stale_timeout
+
+    def process(self, model: WorldModel, now: float) -> WorldStateData | Rejected:
+        """The world state of one incoming world model (``now``: receive time, seconds)."""
+        problem = validate(model, self.config)
+        if problem is None and not self._source_ok(model, now):
+            self.other_sources[model.source] += 1
+            problem = Rejected(OTHER_SOURCE, f'{model.source!r} while following '
+                                             f'{self.followed!r}')
+        same_source = self._last is not None and self._last.source == model.source
+        if problem is None and same_source and model.stamp <= self._last.stamp:
+            problem = Rejected(STAMP_NOT_RISING,
+                               f'stamp {model.stamp:.3f} after {self._last.stamp:.3f}')
+        if problem is not None:
+            self.rejections[problem.reason] += 1
+            return problem
+
+        events = 0
+        changed = self._last is not None and not same_source
+        if changed:
+            events |= EVENT_SOURCE_CHANGED
+        if self._last is None or changed or model.episode != self._last.episode:
+            events |= EVENT_EPISODE_START
+            self._tracker.reset()
+            if model.last_episode_end == EpisodeEnd.TIMEOUT:
+                events |= EVENT_TIMEOUT
+        elif same_source:
+            if model.goals_for > self._last.goals_for:
+                events |= EVENT_GOAL_FOR
+            if model.goals_against > self._last.goals_against:
+                events |= EVENT_GOAL_AGAINST
+        if self._stale:
+            events |= EVENT_STALE_END
+        self.followed = model.source
+        self._last, self._last_time, self._stale = model, now, False
+
+        ball = self._tracker.update(model)
+        tracked = model
+        remembered = False
+        if ball is not None:
+            bx, by, bvx, bvy, remembered = ball
+            tracked = replace(model, ball_x=bx, ball_y=by, ball_vx=bvx, ball_vy=bvy)
+        features = compute_features(tracked, self.config.field, ball_remembered=remembered)
+        return WorldStateData(stamp=model.stamp, source=model.source, cycle=model.cycle,
+                              episode=model.episode, valid=True, events=events,
+                              last_episode_end=model.last_episode_end, features=features)
+
+    def check_stale(self, now: float) -> WorldStateData | None:
+        """An invalid, stale state the first time ``now`` is past the stale timeout."""
+        if self._stale or self._last is None or now - self._last_time <= self.config.stale_timeout:
+            return None
+        self._stale = True
+        last = self._last
+        return WorldStateData(stamp=last.stamp, source=last.source, cycle=last.cycle,
+                              episode=last.episode, valid=False, stale=True)
