@@ -20,6 +20,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'worldmodel_node = worldmodel_node.node:main',
         ],
     },
 )

@@ -1,7 +1,7 @@
-"""Conversion between the plain ``WorldModel`` dataclass and ``soccer_interfaces`` messages.
+"""Conversion between the plain dataclasses and ``soccer_interfaces`` messages.
 
-The one place where the dataclass meets ROS: the simulator node, the robot bridge and the
-world-model node all convert through here.
+The one place where ``WorldModel`` and ``WorldStateData`` meet ROS: the simulator node, the
+robot bridge, the world-model node and the learner node all convert through here.
 """
 
 from __future__ import annotations
@@ -12,13 +12,17 @@ from builtin_interfaces.msg import Time
 
 from soccer_interfaces.msg import Opponent as OpponentMsg
 from soccer_interfaces.msg import WorldModel as WorldModelMsg
+from soccer_interfaces.msg import WorldState as WorldStateMsg
+from worldmodel_node.features import Features
 from worldmodel_node.model import EpisodeEnd, Opponent, OpponentRole, WorldModel
+from worldmodel_node.processing import WorldStateData
 
 FIELD_FRAME = 'field'
 _SCALARS = ('x', 'y', 'theta', 'v', 'omega', 'stalled', 'ball_in_fingers', 'kick_ready',
             'ball_visible', 'ball_x', 'ball_y', 'ball_vx', 'ball_vy', 'goals_for',
             'goals_against')
 _OPPONENT_FIELDS = ('x', 'y', 'theta', 'vx', 'vy')
+_FEATURES = tuple(Features.__dataclass_fields__)
 
 
 def seconds_to_time(seconds: float) -> Time:
@@ -75,3 +79,22 @@ def _opponent_to_msg(opponent: Opponent) -> OpponentMsg:
 def _opponent_from_msg(msg: OpponentMsg) -> Opponent:
     return Opponent(id=msg.id, role=OpponentRole(msg.role),
                     **{name: getattr(msg, name) for name in _OPPONENT_FIELDS})
+
+
+def world_state_to_msg(state: WorldStateData, frame_id: str = FIELD_FRAME) -> WorldStateMsg:
+    """The ``WorldState`` message of a processed world model (features field by field)."""
+    msg = WorldStateMsg(source=state.source, cycle=state.cycle, episode=state.episode,
+                        valid=state.valid, stale=state.stale, events=state.events)
+    msg.header.stamp = seconds_to_time(state.stamp)
+    msg.header.frame_id = frame_id
+    for name in _FEATURES:
+        setattr(msg, name, getattr(state.features, name))
+    return msg
+
+
+def world_state_from_msg(msg: WorldStateMsg) -> WorldStateData:
+    """The dataclass view of a ``WorldState`` message (what the learner node works on)."""
+    features = Features(**{name: getattr(msg, name) for name in _FEATURES})
+    return WorldStateData(stamp=time_to_seconds(msg.header.stamp), source=msg.source,
+                          cycle=msg.cycle, episode=msg.episode, valid=msg.valid,
+                          stale=msg.stale, events=msg.events, features=features)

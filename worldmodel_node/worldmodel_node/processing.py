@@ -70,7 +70,7 @@ class WorldStateData:
     valid: bool = False
     stale: bool = False
     events: int = 0
-    last_episode_end: EpisodeEnd = EpisodeEnd.NONE
+    """EVENT_* bits."""
     features: Features = field(default_factory=Features)
 
 
@@ -217,7 +217,7 @@ class WorldModelProcessor:
         features = compute_features(tracked, self.config.field, ball_remembered=remembered)
         return WorldStateData(stamp=model.stamp, source=model.source, cycle=model.cycle,
                               episode=model.episode, valid=True, events=events,
-                              last_episode_end=model.last_episode_end, features=features)
+                              features=features)
 
     def check_stale(self, now: float) -> WorldStateData | None:
         """An invalid, stale state the first time ``now`` is past the stale timeout."""
