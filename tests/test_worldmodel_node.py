@@ -9,10 +9,10 @@ from collections.abc import Callable
 import pytest
 from conftest import ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from soccer_interfaces.msg import WorldModel, WorldState
 from test_graph import Listener, ros2, start_sim
 
 from soccer_bringup.processes import Child
+from soccer_interfaces.msg import WorldModel, WorldState
 from worldmodel_node.topics import STREAM_QOS, WORLD_MODEL, WORLD_STATE
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
