@@ -20,6 +20,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'learner_node = learner_node.node:main',
             'train = learner_node.trainer:main',
             'bench = learner_node.bench:main',
         ],

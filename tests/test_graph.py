@@ -53,7 +53,8 @@ class Listener:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.models: list[WorldModel] = []
-        self.node.create_subscription(WorldModel, WORLD_MODEL, self.models.append, STREAM_QOS)
+        self._models_subscription = self.node.create_subscription(
+            WorldModel, WORLD_MODEL, self.models.append, STREAM_QOS)
 
     def spin_until(self, condition: Callable[[], bool], timeout: float) -> bool:
         """Spin until ``condition()`` holds or ``timeout`` seconds pass."""

@@ -59,6 +59,14 @@ class Answerer:
         self.events.append(('command', msg.cycle))
 
 
+def test_lockstep_holds_the_first_cycle_until_someone_answers(
+        spawn: Callable[..., Child], listener: Listener) -> None:
+    sim = start_sim(spawn, '-p', 'mode:=lockstep', '-p', 'lockstep_timeout:=0.2')
+    listener.spin_until(lambda: False, 1.5)
+    assert len({m.cycle for m in listener.models}) <= 1  # no command publisher: no stepping
+    assert 'no command for cycle' not in sim.output()
+
+
 def test_lockstep_answers_cycle_for_cycle(spawn: Callable[..., Child],
                                           listener: Listener) -> None:
     answerer = Answerer(listener)  # subscribed before the first cycle is published
@@ -77,8 +85,11 @@ def test_lockstep_answers_cycle_for_cycle(spawn: Callable[..., Child],
 
 def test_lockstep_proceeds_with_a_stop_when_no_answer_comes(spawn: Callable[..., Child],
                                                             listener: Listener) -> None:
+    # A learner that is connected (publishes on command) but never answers.
+    silent = listener.node.create_publisher(Command, COMMAND, COMMAND_QOS)
     sim = start_sim(spawn, '-p', 'mode:=lockstep', '-p', 'lockstep_timeout:=0.2')
     assert listener.spin_until(lambda: len(listener.models) >= 5, 20.0)
+    del silent
     cycles = [m.cycle for m in listener.models]
     assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
     assert all(abs(m.v) < 0.2 for m in listener.models)

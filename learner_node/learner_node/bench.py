@@ -18,15 +18,15 @@ import time
 
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
-from learner_node.trainer import play_episode, pretrain
+from learner_node.trainer import HeadlessGame, pretrain
 from sim_node.world import World
 
 
 def rate(agent: HierarchicalAgent, world: World, episodes: int) -> float:
     """Decision cycles per second over ``episodes`` goalkeeper episodes."""
+    game = HeadlessGame(world, agent, 'goalkeeper')
     start_steps, start = agent.total_steps, time.perf_counter()
-    for _ in range(episodes):
-        play_episode(world, agent, 'goalkeeper')
+    game.play(episodes)
     return (agent.total_steps - start_steps) / (time.perf_counter() - start)
 
 

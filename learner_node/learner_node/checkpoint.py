@@ -62,6 +62,8 @@ def _metadata(agent: HierarchicalAgent) -> dict:
 def save(agent: HierarchicalAgent, path: str | Path) -> Path:
     """Write the agent's checkpoint to ``path`` atomically, keeping the previous as .prev."""
     path = Path(path)
+    if not path.name or path.is_dir():
+        raise CheckpointError(f'{path}: a checkpoint needs a file name, not a directory')
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {'selector': agent.selector.weights,
               'meta': np.frombuffer(json.dumps(_metadata(agent)).encode(), dtype=np.uint8)}
@@ -69,13 +71,13 @@ def save(agent: HierarchicalAgent, path: str | Path) -> Path:
     for stale in path.parent.glob(f'.{path.name}.*.tmp*'):  # left by a save that was killed
         stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    prev_tmp = f'{tmp}.prev'
     try:
         with os.fdopen(fd, 'wb') as out:
             np.savez(out, **arrays)
             out.flush()
             os.fsync(out.fileno())
         if path.exists():
-            prev_tmp = f'{tmp}.prev'
             os.link(path, prev_tmp)
             os.replace(prev_tmp, previous_path(path))
         os.replace(tmp, path)
@@ -85,8 +87,11 @@ def save(agent: HierarchicalAgent, path: str | Path) -> Path:
         finally:
             os.close(dir_fd)
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        # rename() leaves its source when both names are already the same file (a killed
+        # save can leave .prev and the checkpoint linked to one file): tidy up either way.
+        for leftover in (tmp, prev_tmp):
+            if os.path.exists(leftover):
+                os.unlink(leftover)
     return path
 
 

@@ -244,12 +244,11 @@ class HierarchicalAgent:
         current = SKILL_NAMES.index(self.active)
         return bool(q[allowed].max() > q[current] + self.config.interrupt_margin)
 
-    def end_episode(self, f: Features, terminal: bool) -> None:
-        """The episode ended in situation ``f``: a goal (terminal) or the timeout (truncated).
+    def end_episode(self, f: Features) -> None:
+        """The episode ended with a goal in situation ``f`` (a terminal state).
 
         The running skill gets its last step (a goal can be its success); if it would go on,
-        it is abandoned. The selector's last step is terminal after a goal; after a timeout it
-        bootstraps from ``f`` and is then closed.
+        it is abandoned. The selector's last step is terminal.
         """
         reward = self._cycle_reward(f)
         self.episode_return += reward
@@ -262,13 +261,16 @@ class HierarchicalAgent:
             if command is not None:
                 runner.abandon()
         if self.selector.active:
-            if terminal:
-                self.selector.step(self._option_reward, self._option_cycles, None, terminal=True)
-            else:
-                self.selector.step(self._option_reward, self._option_cycles,
-                                   self._selector_state(f), allowed=self._allowed(f))
-                self.selector.abandon()
+            self.selector.step(self._option_reward, self._option_cycles, None, terminal=True)
         self.active = None
+        self.episodes += 1
+
+    def truncate_episode(self) -> None:
+        """The episode was cut off (timeout, reset from outside).
+
+        No terminal state, so no last update: the open steps are closed, the episode counted.
+        """
+        self.abandon()
         self.episodes += 1
 
     def abandon(self) -> None:

@@ -17,55 +17,72 @@ import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 from learner_node.checkpoint import CheckpointError, load, save
+from learner_node.driver import DriverCommand, EpisodeSummary, LearnerDriver
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILL_NAMES, SKILLS
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.features import compute_features
-from worldmodel_node.model import EpisodeEnd
+from worldmodel_node.model import EpisodeEnd, WorldModel
+from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
 
 CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_against',
               *(f'use_{name}' for name in SKILL_NAMES))
 
 
-@dataclass
-class EpisodeResult:
-    """One episode of the hierarchy."""
-
-    episode: int
-    episode_return: float
-    steps: int
-    reason: str
-    goals_for: int
-    goals_against: int
-    skill_use: Counter
-
-    def row(self) -> list:
-        """The CSV row."""
-        return [self.episode, self.episode_return, self.steps, self.reason, self.goals_for,
-                self.goals_against, *(self.skill_use[name] for name in SKILL_NAMES)]
+def summary_row(summary: EpisodeSummary) -> list:
+    """The CSV row of an episode."""
+    return [summary.episode, summary.episode_return, summary.steps, summary.reason,
+            summary.goals_for, summary.goals_against,
+            *(summary.skill_use[name] for name in SKILL_NAMES)]
 
 
-def play_episode(world: World, agent: HierarchicalAgent, scenario: str) -> EpisodeResult:
-    """One episode of a scenario with the hierarchy deciding every cycle."""
-    field = world.config.field
-    model = reset(world, scenario, world.done or EpisodeEnd.NONE)
-    start_for, start_against = model.goals_for, model.goals_against
-    command = agent.begin_episode(compute_features(model, field))
-    while True:
-        model = world.step(*command)
-        features = compute_features(model, field)
-        if world.done is not None:
-            agent.end_episode(features, terminal=world.done != EpisodeEnd.TIMEOUT)
-            break
-        command = agent.act(features)
-    return EpisodeResult(agent.episodes, agent.episode_return, agent.episode_steps,
-                         world.done.name, model.goals_for - start_for,
-                         model.goals_against - start_against, Counter(agent.episode_skill_use))
+class HeadlessGame:
+    """The world, the world-model processing and the driver in one loop.
+
+    The graph in lockstep without the processes: sim_node, worldmodel_node and learner_node do
+    the same steps in the same order, so a seed gives the same episodes.
+    """
+
+    def __init__(self, world: World, agent: HierarchicalAgent, scenario: str,
+                 episode_timeout: float | None = None) -> None:
+        self.world = world
+        self.scenario = scenario
+        self.episode_timeout = episode_timeout
+        self.processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
+        self.driver = LearnerDriver(agent)
+        self._model = self._reset(EpisodeEnd.NONE)
+        self._command: DriverCommand | None = None
+
+    def _reset(self, reason: EpisodeEnd) -> WorldModel:
+        model = reset(self.world, self.scenario, reason)
+        if self.episode_timeout:
+            self.world.episode_timeout = self.episode_timeout
+        return model
+
+    def play(self, episodes: int) -> list[EpisodeSummary]:
+        """Run until ``episodes`` more episodes have finished; their summaries."""
+        target = len(self.driver.finished) + episodes
+        while True:
+            if self._command is not None:  # the answer to the current model moves the world
+                c = self._command
+                self._model = (self._reset(self.world.done) if self.world.done is not None
+                               else self.world.step(c.v, c.omega, c.kick))
+            state = self.processor.process(self._model, self._model.stamp)
+            if isinstance(state, Rejected):
+                raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+            self._command = self.driver.on_state(state)
+            if len(self.driver.finished) >= target:
+                return self.driver.finished[target - episodes:target]
+
+
+def play_episode(world: World, agent: HierarchicalAgent, scenario: str) -> EpisodeSummary:
+    """One episode of a scenario from a fresh start, with the hierarchy deciding every cycle."""
+    return HeadlessGame(world, agent, scenario).play(1)[0]
 
 
 def run_skill(world: World, agent: HierarchicalAgent, name: str,
@@ -154,14 +171,16 @@ def _write_csv(path: Path, rows: list[list]) -> None:
 
 
 def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
-          on_episode: Callable[[EpisodeResult], None] | None = None) -> list[EpisodeResult]:
-    """Play episodes of a scenario; the results in order."""
+          on_episode: Callable[[EpisodeSummary], None] | None = None,
+          episode_timeout: float | None = None) -> list[EpisodeSummary]:
+    """Play episodes of a scenario one after the other; the summaries in order."""
+    game = HeadlessGame(world, agent, scenario, episode_timeout)
     results = []
     for _ in range(episodes):
-        result = play_episode(world, agent, scenario)
-        results.append(result)
+        summary = game.play(1)[0]
+        results.append(summary)
         if on_episode is not None:
-            on_episode(result)
+            on_episode(summary)
     return results
 
 
@@ -249,8 +268,8 @@ def main(argv: list[str] | None = None) -> int:
         rows: list[list] = []
         returns: list[float] = []
 
-        def on_episode(result: EpisodeResult) -> None:
-            rows.append(result.row())
+        def on_episode(result: EpisodeSummary) -> None:
+            rows.append(summary_row(result))
             returns.append(result.episode_return)
             recent = returns[-100:]
             bar.update(len(rows), f'mean return {sum(recent) / len(recent):7.1f}')

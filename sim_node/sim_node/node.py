@@ -113,7 +113,8 @@ class SimNode(Node):
 
         self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
         self._clock_pub = self.create_publisher(Clock, CLOCK, CLOCK_QOS)
-        self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
+        self._command_sub = self.create_subscription(Command, COMMAND, self._on_command,
+                                                     COMMAND_QOS)
         if use_cmd_vel:
             self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self.create_service(ResetEpisode, '~/reset', self._on_reset)
@@ -229,11 +230,11 @@ class SimNode(Node):
             if self._world.time - self._command_time > self._command_timeout:
                 self._command = (0.0, 0.0, False)
             self._cycle()
-        elif self._pub.get_subscription_count() == 0:
-            # Nobody listens yet (or any more): hold the cycle instead of stepping blindly.
+        elif not self._connected():
+            # Nobody listens or answers yet (or any more): hold the cycle, do not step blindly.
             self._listeners_at_publish = 0
         elif self._listeners_at_publish == 0:
-            # The first subscriber has just matched: give it the cycle it missed.
+            # The graph has just connected: give it the cycle it missed.
             self._publish(self._world.observe())
         elif time.monotonic() - self._waiting_since > self._lockstep_timeout:
             self.lockstep_timeouts += 1
@@ -243,6 +244,11 @@ class SimNode(Node):
                 throttle_duration_sec=5.0)
             self._command = (0.0, 0.0, False)
             self._cycle()
+
+    def _connected(self) -> bool:
+        """Lockstep: someone subscribes to world_model and someone publishes commands."""
+        return (self._pub.get_subscription_count() > 0
+                and self._command_sub.get_publisher_count() > 0)
 
     def _cycle(self) -> None:
         """One cycle: a new episode if the last one ended, else a step; then publish."""
@@ -264,7 +270,7 @@ class SimNode(Node):
         self._pub.publish(world_model_to_msg(model, self._frame_id))
         self._clock_pub.publish(Clock(clock=seconds_to_time(model.stamp)))
         self._waiting_since = time.monotonic()
-        self._listeners_at_publish = self._pub.get_subscription_count()
+        self._listeners_at_publish = int(self._connected())
 
 
 def main(args: list[str] | None = None) -> int:

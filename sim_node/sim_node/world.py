@@ -24,6 +24,8 @@ from sim_node.perception import Perception
 from worldmodel_node.geometry import wrap_angle
 from worldmodel_node.model import EpisodeEnd, OpponentRole, WorldModel
 
+_CYCLE_NS = round(CYCLE_DT * 1e9)
+
 Controller = Callable[[WorldModel], tuple[float, float, bool]]
 """A robot's driver: its own world model in, (v m/s, omega rad/s, kick) out."""
 
@@ -87,7 +89,7 @@ class World:
         self.ball = self._add_ball()
         self.learner = self._add_robot(self.config.kicker, track_id=0)
         self.opponents: list[Robot] = []
-        self.time = 0.0
+        self._time_ns = 0
         self.episode_time = 0.0
         self.episode_timeout = self.config.episode_timeout
         self.cycle = 0
@@ -98,6 +100,17 @@ class World:
         """Why the current episode ended, None while it runs."""
         self._last_end = EpisodeEnd.NONE
         self._model: WorldModel | None = None
+
+    @property
+    def time(self) -> float:
+        """Simulated time since the world was made, seconds.
+
+        Kept in whole nanoseconds and given as ``sec + nanosec * 1e-9``, exactly the value a
+        ``builtin_interfaces/Time`` stamp converts back to: the graph (stamps on the wire) and
+        the headless trainer (stamps in memory) then compute with the same numbers.
+        """
+        sec, nanosec = divmod(self._time_ns, 1_000_000_000)
+        return sec + nanosec * 1e-9
 
     def reseed(self, seed: int) -> None:
         """Restart every random draw (placements, noise, kicks) from a seed."""
@@ -215,7 +228,7 @@ class World:
         The reset takes one cycle of its own, so cycle numbers and stamps keep rising by one
         cycle at a time.
         """
-        self.time += CYCLE_DT
+        self._time_ns += _CYCLE_NS
         self.cycle += 1
         self.episode += 1
         self._last_end = reason
@@ -253,7 +266,7 @@ class World:
                 self._check_goal()
         for robot, pose in before:
             self._measure(robot, pose)
-        self.time += CYCLE_DT
+        self._time_ns += _CYCLE_NS
         self.episode_time += CYCLE_DT
         self.cycle += 1
         if self.done is None and self.episode_time >= self.episode_timeout - 1e-9:

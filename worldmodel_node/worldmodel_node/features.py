@@ -47,12 +47,14 @@ class Features:
 
 
 def compute_features(model: WorldModel, field: FieldConfig,
+                     ball: tuple[float, float, float, float] | None = None,
                      ball_remembered: bool = False) -> Features:
     """Egocentric features of a world model on a field.
 
-    The ball's distance and angle are those of ``model.ball_x/ball_y`` when the ball is visible
-    or ``ball_remembered`` says the tracker filled them from memory; zero otherwise. The
-    opponent features are those of the nearest opponent seen.
+    The ball is ``ball`` (x, y, vx, vy: a tracker's estimate) when given, else the model's
+    own; its features are filled when it is visible or ``ball_remembered`` says the tracker
+    holds it in memory, zero otherwise. The opponent features are those of the nearest
+    opponent seen.
     """
     x, y, theta = model.x, model.y, model.theta
     cos_t, sin_t = math.cos(theta), math.sin(theta)
@@ -67,10 +69,11 @@ def compute_features(model: WorldModel, field: FieldConfig,
                  ball_in_fingers=model.ball_in_fingers, kick_ready=model.kick_ready,
                  goals_for=model.goals_for, goals_against=model.goals_against)
     if model.ball_visible or ball_remembered:
+        bx, by, bvx, bvy = ball or (model.ball_x, model.ball_y, model.ball_vx, model.ball_vy)
         f.ball_visible = model.ball_visible
         f.ball_remembered = ball_remembered and not model.ball_visible
-        f.ball_dist, f.ball_angle = polar(model.ball_x, model.ball_y)
-        f.ball_vx, f.ball_vy = model.ball_vx, model.ball_vy
+        f.ball_dist, f.ball_angle = polar(bx, by)
+        f.ball_vx, f.ball_vy = bvx, bvy
     if model.opponents:
         nearest = min(model.opponents, key=lambda o: (o.x - x) ** 2 + (o.y - y) ** 2)
         f.opp_visible = True

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from worldmodel_node.features import Features, compute_features
 from worldmodel_node.field import FieldConfig
@@ -84,27 +84,32 @@ class Rejected:
 
 def validate(model: WorldModel, config: ProcessingConfig) -> Rejected | None:
     """Why a world model cannot be used, or None when its values are sound."""
-    for name in _FLOATS:
-        if not math.isfinite(getattr(model, name)):
-            return Rejected(NON_FINITE, f'{name} is {getattr(model, name)}')
-    for i, o in enumerate(model.opponents):
-        for name in ('x', 'y', 'theta', 'vx', 'vy'):
-            if not math.isfinite(getattr(o, name)):
-                return Rejected(NON_FINITE, f'opponents[{i}].{name} is {getattr(o, name)}')
-    if model.stamp < 0 or model.cycle < 0 or model.episode < 0:
+    m = model
+    # One sum is finite exactly when every term is (a NaN or an inf, or both infs, spoil it).
+    total = (m.stamp + m.x + m.y + m.theta + m.v + m.omega + m.ball_x + m.ball_y + m.ball_vx
+             + m.ball_vy)
+    if not math.isfinite(total):
+        bad = next(n for n in _FLOATS if not math.isfinite(getattr(m, n)))
+        return Rejected(NON_FINITE, f'{bad} is {getattr(m, bad)}')
+    for i, o in enumerate(m.opponents):
+        if not math.isfinite(o.x + o.y + o.theta + o.vx + o.vy):
+            bad = next(n for n in ('x', 'y', 'theta', 'vx', 'vy')
+                       if not math.isfinite(getattr(o, n)))
+            return Rejected(NON_FINITE, f'opponents[{i}].{bad} is {getattr(o, bad)}')
+    if m.stamp < 0 or m.cycle < 0 or m.episode < 0:
         return Rejected(BAD_VALUE, 'negative stamp, cycle or episode')
-    f, margin = config.field, config.field_margin
-    if not f.inside(model.x, model.y, margin):
-        return Rejected(OUT_OF_FIELD, f'robot at ({model.x:.2f}, {model.y:.2f})')
-    if model.ball_visible and not f.inside(model.ball_x, model.ball_y, margin):
-        return Rejected(OUT_OF_FIELD, f'ball at ({model.ball_x:.2f}, {model.ball_y:.2f})')
-    for i, o in enumerate(model.opponents):
+    f, margin, top = config.field, config.field_margin, config.max_speed
+    if not f.inside(m.x, m.y, margin):
+        return Rejected(OUT_OF_FIELD, f'robot at ({m.x:.2f}, {m.y:.2f})')
+    if m.ball_visible and not f.inside(m.ball_x, m.ball_y, margin):
+        return Rejected(OUT_OF_FIELD, f'ball at ({m.ball_x:.2f}, {m.ball_y:.2f})')
+    for i, o in enumerate(m.opponents):
         if not f.inside(o.x, o.y, margin):
             return Rejected(OUT_OF_FIELD, f'opponents[{i}] at ({o.x:.2f}, {o.y:.2f})')
-    speeds = [abs(model.v), math.hypot(model.ball_vx, model.ball_vy) if model.ball_visible
-              else 0.0, *(math.hypot(o.vx, o.vy) for o in model.opponents)]
-    if max(speeds) > config.max_speed:
-        return Rejected(BAD_VALUE, f'a speed of {max(speeds):.1f} m/s')
+        if math.hypot(o.vx, o.vy) > top:
+            return Rejected(BAD_VALUE, f'opponents[{i}] faster than {top:g} m/s')
+    if abs(m.v) > top or (m.ball_visible and math.hypot(m.ball_vx, m.ball_vy) > top):
+        return Rejected(BAD_VALUE, f'a speed beyond {top:g} m/s')
     return None
 
 
@@ -209,12 +214,9 @@ class WorldModelProcessor:
         self._last, self._last_time, self._stale = model, now, False
 
         ball = self._tracker.update(model)
-        tracked = model
-        remembered = False
-        if ball is not None:
-            bx, by, bvx, bvy, remembered = ball
-            tracked = replace(model, ball_x=bx, ball_y=by, ball_vx=bvx, ball_vy=bvy)
-        features = compute_features(tracked, self.config.field, ball_remembered=remembered)
+        features = compute_features(model, self.config.field,
+                                    ball=ball[:4] if ball is not None else None,
+                                    ball_remembered=ball is not None and ball[4])
         return WorldStateData(stamp=model.stamp, source=model.source, cycle=model.cycle,
                               episode=model.episode, valid=True, events=events,
                               features=features)

@@ -1,0 +1,99 @@
+"""One command per world state: the learner node's logic, and the headless trainer's.
+
+The driver reads the world state's validity and events and runs the agent's episode protocol:
+an episode starts with EVENT_EPISODE_START; a goal (EVENT_GOAL_FOR / EVENT_GOAL_AGAINST) ends
+it as a terminal state; a new episode without a goal (a timeout or a reset) cuts the old one
+off without a last update; a stale or invalid state stops the robot and closes the open steps
+without learning across the gap; a change of source does the same. Both the graph (through
+worldmodel_node) and the headless trainer (through the same ``WorldModelProcessor``) feed it, so
+a seed gives the same episodes either way.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+from learner_node.hierarchy import HierarchicalAgent
+from worldmodel_node.processing import (
+    EVENT_EPISODE_START,
+    EVENT_GOAL_AGAINST,
+    EVENT_GOAL_FOR,
+    EVENT_SOURCE_CHANGED,
+    EVENT_TIMEOUT,
+    WorldStateData,
+)
+
+STOP = (0.0, 0.0, False)
+
+
+@dataclass
+class DriverCommand:
+    """The command answering one world state."""
+
+    v: float
+    omega: float
+    kick: bool
+    safety_stop: bool = False
+    """True when the stop is ordered because the input is stale or invalid."""
+
+
+@dataclass
+class EpisodeSummary:
+    """One finished episode."""
+
+    episode: int
+    """The agent's episode counter (continues across restarts)."""
+    episode_return: float
+    steps: int
+    reason: str
+    """GOAL_FOR, GOAL_AGAINST, TIMEOUT or RESET."""
+    goals_for: int
+    goals_against: int
+    skill_use: Counter
+
+
+class LearnerDriver:
+    """Runs a HierarchicalAgent from world states."""
+
+    def __init__(self, agent: HierarchicalAgent) -> None:
+        self.agent = agent
+        self.in_episode = False
+        self.finished: list[EpisodeSummary] = []
+        """Episodes finished since the driver was made, in order."""
+        self.safety_stops = 0
+        self._start_score = (0, 0)
+        self._score = (0, 0)
+
+    def _finish(self, reason: str) -> None:
+        a = self.agent
+        self.finished.append(EpisodeSummary(
+            a.episodes, a.episode_return, a.episode_steps, reason,
+            self._score[0] - self._start_score[0], self._score[1] - self._start_score[1],
+            Counter(a.episode_skill_use)))
+        self.in_episode = False
+
+    def on_state(self, state: WorldStateData) -> DriverCommand:
+        """The command for one world state (a stop when it cannot be acted on)."""
+        agent, f = self.agent, state.features
+        if not state.valid:
+            self.safety_stops += 1
+            agent.abandon()
+            return DriverCommand(*STOP, safety_stop=True)
+        if state.events & EVENT_SOURCE_CHANGED:
+            agent.abandon()
+        if state.events & EVENT_EPISODE_START:
+            if self.in_episode:
+                agent.truncate_episode()
+                self._finish('TIMEOUT' if state.events & EVENT_TIMEOUT else 'RESET')
+            self._start_score = self._score = (f.goals_for, f.goals_against)
+            self.in_episode = True
+            return DriverCommand(*agent.begin_episode(f))
+        if not self.in_episode:
+            return DriverCommand(*STOP)
+        self._score = (f.goals_for, f.goals_against)
+        if state.events & (EVENT_GOAL_FOR | EVENT_GOAL_AGAINST):
+            agent.end_episode(f)
+            self._finish('GOAL_FOR' if state.events & EVENT_GOAL_FOR else 'GOAL_AGAINST')
+            return DriverCommand(*STOP)
+        return DriverCommand(*agent.act(f))
