@@ -215,13 +215,16 @@ class HierarchicalAgent:
         self.episode_skill_use = Counter()
         return self._act(f)
 
-    def act(self, f: Features) -> Command:
-        """Learn from the last cycle's outcome and return the command for this one."""
+    def _take_reward(self, f: Features) -> None:
+        """Add the last cycle's reward to the episode and, discounted, to the running skill's."""
         reward = self._cycle_reward(f)
         self.episode_return += reward
-        gamma = self.config.selection_params.gamma
-        self._option_reward += gamma ** self._option_cycles * reward
+        self._option_reward += self.config.selection_params.gamma ** self._option_cycles * reward
         self._option_cycles += 1
+
+    def act(self, f: Features) -> Command:
+        """Learn from the last cycle's outcome and return the command for this one."""
+        self._take_reward(f)
         return self._act(f)
 
     def _act(self, f: Features) -> Command:
@@ -250,11 +253,7 @@ class HierarchicalAgent:
         The running skill gets its last step (a goal can be its success); if it would go on,
         it is abandoned. The selector's last step is terminal.
         """
-        reward = self._cycle_reward(f)
-        self.episode_return += reward
-        self._option_reward += (self.config.selection_params.gamma ** self._option_cycles
-                                * reward)
-        self._option_cycles += 1
+        self._take_reward(f)
         if self.active is not None:
             runner = self.skills[self.active]
             command, _ = runner.step(f)

@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
 import sys
-import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -26,6 +24,7 @@ from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILL_NAMES, SKILLS
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
+from worldmodel_node.atomic import atomic_path
 from worldmodel_node.features import compute_features
 from worldmodel_node.model import EpisodeEnd, WorldModel
 from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
@@ -157,17 +156,10 @@ class ProgressBar:
 
 def _write_csv(path: Path, rows: list[list]) -> None:
     """Write the per-episode CSV atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix='.csv.tmp')
-    try:
-        with os.fdopen(fd, 'w', newline='') as out:
-            writer = csv.writer(out)
-            writer.writerow(CSV_FIELDS)
-            writer.writerows(rows)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_path(path) as tmp, tmp.open('w', newline='') as out:
+        writer = csv.writer(out)
+        writer.writerow(CSV_FIELDS)
+        writer.writerows(rows)
 
 
 def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,

@@ -155,8 +155,10 @@ class SimNode(Node):
             elif p.name == 'auto_reset':
                 self._auto_reset = p.value
             elif p.name in {'mode', 'real_time_factor'}:
-                self._mode = p.value if p.name == 'mode' else self._mode
-                self._rtf = p.value if p.name == 'real_time_factor' else self._rtf
+                if p.name == 'mode':
+                    self._mode = p.value
+                else:
+                    self._rtf = p.value
                 self._timer.timer_period_ns = int(self._period() * 1e9)
             elif p.name == 'command_timeout':
                 self._command_timeout = p.value

@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
-import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +22,7 @@ from PIL import Image, ImageDraw
 
 from sim_node.config import CYCLE_DT, BallConfig, RobotConfig, SensorConfig
 from sim_node.world import Truth
+from worldmodel_node.atomic import atomic_path
 from worldmodel_node.field import FieldConfig
 from worldmodel_node.model import EpisodeEnd, WorldModel
 
@@ -139,31 +138,20 @@ class Renderer:
 
 
 def save_gif(frames: Sequence[Image.Image], path: str | Path, fps: float = 10.0) -> Path:
-    """Write frames as an animated GIF, atomically (temporary file, then rename)."""
+    """Write frames as an animated GIF, atomically."""
     if not frames:
         raise ValueError('no frames to write')
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix='.gif.tmp')
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         frames[0].save(tmp, format='GIF', save_all=True, append_images=list(frames[1:]),
                        duration=round(1000 / fps), loop=0, optimize=True)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return Path(path)
 
 
 def save_png(frame: Image.Image, path: str | Path) -> Path:
     """Write one frame as a PNG, atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix('.png.tmp')
-    frame.save(tmp, format='PNG')
-    os.replace(tmp, path)
-    return path
+    with atomic_path(path) as tmp:
+        frame.save(tmp, format='PNG')
+    return Path(path)
 
 
 def render_snapshots(snapshots: Iterable[Snapshot], renderer: Renderer | None = None,
