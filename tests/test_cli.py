@@ -48,7 +48,7 @@ def test_unknown_command_names_what_is_supported() -> None:
     result = ros2('launch', 'x', 'y')
     assert result.returncode == 2
     assert "invalid choice: 'launch'" in result.stderr
-    assert 'supports: run, pkg, node, topic, param' in result.stderr
+    assert 'supports: run, pkg, node, topic, param, bag' in result.stderr
 
 
 def test_run_passes_arguments_through(tmp_path: Path) -> None:

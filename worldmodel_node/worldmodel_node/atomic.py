@@ -17,7 +17,8 @@ from pathlib import Path
 def atomic_path(path: str | Path, fsync: bool = False) -> Iterator[Path]:
     """Yield a temporary path to write; on success it replaces ``path`` (parents made).
 
-    With ``fsync`` the data is flushed to disk before the rename.
+    With ``fsync`` the data is flushed to disk before the rename. The file gets the usual
+    permissions (0666 less the umask), not the private ones of a temporary file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -28,7 +29,15 @@ def atomic_path(path: str | Path, fsync: bool = False) -> Iterator[Path]:
         if fsync:
             with open(tmp, 'rb') as written:
                 os.fsync(written.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _umask() -> int:
+    """The process's umask (reading it means setting it; it is put straight back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

@@ -12,6 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', ['config/fastdds.xml']),
+        ('share/' + PACKAGE + '/launch', ['launch/soccer.launch.py']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
@@ -22,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'demo = soccer_bringup.demo:main',
+            'soccer = soccer_bringup.launcher:main',
             'ros2 = soccer_bringup.cli.main:main',
         ],
     },

@@ -62,12 +62,17 @@ class Child:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(self.process.pid, sig)
 
-    def stop(self, timeout: float = 5.0) -> int:
-        """Stop the process group: SIGINT, then SIGTERM, then SIGKILL; return the exit code."""
+    def stop(self, timeout: float = 5.0, interrupted: bool = False) -> int:
+        """Stop the process group: SIGINT, then SIGTERM, then SIGKILL; return the exit code.
+
+        ``interrupted``: SIGINT was already sent, so only wait for it (a second one would
+        break into the child's clean shutdown).
+        """
         for sig in (signal.SIGINT, signal.SIGTERM):
             if self.process.poll() is not None:
                 break
-            self.signal(sig)
+            if not (interrupted and sig == signal.SIGINT):
+                self.signal(sig)
             try:
                 self.process.wait(timeout)
             except subprocess.TimeoutExpired:
@@ -87,4 +92,4 @@ def stop_all(children: Sequence[Child], timeout: float = 5.0) -> dict[str, int]:
     for child in children:
         if child.poll() is None:
             child.signal(signal.SIGINT)
-    return {child.name: child.stop(timeout) for child in children}
+    return {child.name: child.stop(timeout, interrupted=True) for child in children}

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-from soccer_bringup.cli import node, param, pkg, run, topic
+from soccer_bringup.cli import bag, node, param, pkg, run, topic
 from soccer_bringup.cli.api import ament
 
 COMMANDS: dict[str, tuple[ModuleType, str]] = {
@@ -22,6 +22,7 @@ COMMANDS: dict[str, tuple[ModuleType, str]] = {
     'node': (node, 'Various node related sub-commands'),
     'topic': (topic, 'Various topic related sub-commands'),
     'param': (param, 'Various param related sub-commands'),
+    'bag': (bag, 'Various rosbag related sub-commands'),
 }
 _MARKER = 'soccer_bringup.cli.main'
 

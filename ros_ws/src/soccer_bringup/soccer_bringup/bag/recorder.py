@@ -1,0 +1,83 @@
+"""Recording live topics into a bag: raw CDR bytes exactly as received, nothing lost.
+
+A topic is subscribed as soon as the graph reveals its type, from a publisher or a subscriber,
+so a recorder started before the publisher misses none of its first messages. The subscription
+is reliable unless a publisher offers only best effort, with a deep queue (no loss at the
+graph's rates); the channel is registered with the offered QoS profiles of the publishers at
+its first message.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from soccer_bringup.bag.writer import BagWriter
+from soccer_bringup.cli.api.graph import CliNode, absolute_name
+from soccer_bringup.cli.api.message import import_type
+
+QUEUE_DEPTH = 1000
+"""Messages a subscription holds before the recorder takes them (no loss below ~10 kHz)."""
+UNRECORDED = frozenset(('/rosout', '/parameter_events'))
+"""Topics ``-a`` leaves out unless they are named."""
+
+
+class Recorder:
+    """Subscribes the wanted topics on a CLI node and writes what arrives into a BagWriter."""
+
+    def __init__(self, cli: CliNode, writer: BagWriter, topics: Iterable[str] | None) -> None:
+        self.cli = cli
+        self.writer = writer
+        self.wanted = None if topics is None else {absolute_name(t) for t in topics}
+        self.subscribed: dict[str, str] = {}
+        """Topic -> type of every subscription made."""
+        self._channels: dict[str, int] = {}
+        self._subscriptions = []
+
+    def _wants(self, topic: str) -> bool:
+        if self.wanted is not None:
+            return topic in self.wanted
+        hidden = any(part.startswith('_') for part in topic.split('/'))
+        return not hidden and topic not in UNRECORDED
+
+    def discover(self) -> list[str]:
+        """Subscribe every wanted topic whose type is now known; the newly subscribed ones."""
+        new = []
+        for topic, types in self.cli.node.get_topic_names_and_types():
+            if topic in self.subscribed or not types or not self._wants(topic):
+                continue
+            type_name = types[0]
+            self._subscriptions.append(self.cli.node.create_subscription(
+                import_type(type_name), topic, self._callback(topic, type_name),
+                self._qos(topic), raw=True))
+            self.subscribed[topic] = type_name
+            new.append(topic)
+        return new
+
+    def _qos(self, topic: str) -> QoSProfile:
+        infos = self.cli.node.get_publishers_info_by_topic(topic)
+        best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+                          for i in infos)
+        transient = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
+            reliability=(ReliabilityPolicy.BEST_EFFORT if best_effort
+                         else ReliabilityPolicy.RELIABLE),
+            durability=(DurabilityPolicy.TRANSIENT_LOCAL if transient
+                        else DurabilityPolicy.VOLATILE))
+
+    def _callback(self, topic: str, type_name: str) -> Callable[[bytes, dict], None]:
+        def record(data: bytes, info: dict) -> None:
+            received = time.time_ns()
+            channel = self._channels.get(topic)
+            if channel is None:
+                offered = [i.qos_profile for i in
+                           self.cli.node.get_publishers_info_by_topic(topic)]
+                channel = self._channels[topic] = self.writer.add_topic(
+                    topic, type_name, offered)
+            self.writer.write(channel, data, log_time=received,
+                              publish_time=int(info.get('source_timestamp') or received))
+        return record

@@ -1,0 +1,202 @@
+"""The graph's description, its two launchers, and bags recorded from the running graph."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import os
+import signal
+import sys
+import types
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import ROOT, ROS2, wait_until
+from rclpy.serialization import deserialize_message
+from rosbags.rosbag2 import Reader
+
+from soccer_bringup.cli.api.message import import_type
+from soccer_bringup.graph import (
+    RECORDED_TOPICS,
+    GraphOptions,
+    describe,
+    format_value,
+    option_text,
+    record_arguments,
+)
+from soccer_bringup.launcher import exit_reason
+from soccer_bringup.processes import Child
+
+LAUNCH_FILE = ROOT / 'ros_ws' / 'src' / 'soccer_bringup' / 'launch' / 'soccer.launch.py'
+
+
+class _Action:
+    """Stands in for a launch action: keeps its constructor's arguments."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class _LaunchConfiguration:
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def perform(self, context: dict[str, str]) -> str:
+        return context[self.name]
+
+
+def _load_launch_file(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
+    """The launch file, imported against recording stand-ins of launch and launch_ros."""
+    fakes = {
+        'launch': {'LaunchContext': dict, 'LaunchDescription': _Action},
+        'launch.actions': {name: type(name, (_Action,), {}) for name in (
+            'DeclareLaunchArgument', 'ExecuteProcess', 'OpaqueFunction', 'Shutdown',
+            'TimerAction')},
+        'launch.substitutions': {'LaunchConfiguration': _LaunchConfiguration},
+        'launch_ros': {}, 'launch_ros.actions': {'Node': type('Node', (_Action,), {})},
+    }
+    for name, attributes in fakes.items():
+        module = types.ModuleType(name)
+        module.__dict__.update(attributes)
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location('soccer_launch', LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize('options', [
+    GraphOptions(),
+    GraphOptions(mode='lockstep', record='bags/x', seed=3, checkpoint='ck.npz',
+                 learn_skills=False, episode_timeout=20.0, kicker='strong'),
+    GraphOptions(source='external', scenario='shootGoal', checkpoint_every=0),
+])
+def test_the_launch_file_starts_the_launchers_graph(monkeypatch: pytest.MonkeyPatch,
+                                                     options: GraphOptions) -> None:
+    launch = _load_launch_file(monkeypatch)
+    description = launch.generate_launch_description()
+    *arguments, opaque = description.args[0]
+    declared = {a.args[0]: a.kwargs['default_value'] for a in arguments}
+    assert GraphOptions.from_strings(declared) == GraphOptions()
+    assert all(a.kwargs['description'] for a in arguments)
+
+    given = {f.name: option_text(getattr(options, f.name))
+             for f in dataclasses.fields(GraphOptions)}
+    actions = opaque.kwargs['function'](given)
+    processes = []
+    for action in actions:
+        if type(action).__name__ == 'ExecuteProcess':
+            processes.append(('record', action.kwargs['cmd']))
+        elif type(action).__name__ == 'TimerAction':
+            node = action.kwargs['actions'][0]
+            processes.append(('after', node.kwargs))
+        else:
+            processes.append(('now', action.kwargs))
+    expected = [('record', ['ros2', *record_arguments(options)])] if options.record else []
+    for spec in describe(options):
+        expected.append(('after' if spec.after_graph else 'now', {
+            'package': spec.package, 'executable': spec.executable, 'name': spec.name,
+            'parameters': [spec.parameters]}))
+    assert [(when, {k: v for k, v in kw.items() if k not in ('output', 'on_exit')}
+             if isinstance(kw, dict) else kw) for when, kw in processes] == expected
+    assert all(type(kw['on_exit']).__name__ == 'Shutdown'
+               for _, kw in processes if isinstance(kw, dict))
+
+
+def test_the_graph_description() -> None:
+    names = [s.name for s in describe(GraphOptions())]
+    assert names == ['learner_node', 'worldmodel_node', 'sim_node']
+    assert [s.name for s in describe(GraphOptions(source='external'))] == names[:2]
+    assert record_arguments(GraphOptions()) is None
+    assert record_arguments(GraphOptions(record='b'))[-len(RECORDED_TOPICS):] == list(
+        RECORDED_TOPICS)
+    sim = describe(GraphOptions(mode='lockstep', seed=7))[-1]
+    assert sim.after_graph and sim.parameters['mode'] == 'lockstep'
+    assert sim.command('ros2')[:7] == ['ros2', 'run', 'sim_node', 'sim_node', '--ros-args',
+                                        '-r', '__node:=sim_node']
+    assert '-p' in sim.command('ros2') and 'seed:=7' in sim.command('ros2')
+
+
+@pytest.mark.parametrize('value', ['', 'true', '10', '1.5', 'bags/run', "it's", 'a: b', '~'])
+def test_string_parameters_read_back_as_strings(value: str) -> None:
+    assert yaml.safe_load(format_value(value)) == value
+
+
+def test_bad_options_are_refused_with_their_name() -> None:
+    with pytest.raises(ValueError, match='mode'):
+        GraphOptions(mode='fast')
+    with pytest.raises(ValueError, match='unknown option'):
+        GraphOptions.from_strings({'speed': '1'})
+    with pytest.raises(ValueError, match='seed'):
+        GraphOptions.from_strings({'seed': 'x'})
+    with pytest.raises(ValueError, match='learn_skills'):
+        GraphOptions.from_strings({'learn_skills': 'maybe'})
+    assert exit_reason(-9) == 'killed by SIGKILL' and exit_reason(3) == 'exit code 3'
+
+
+def _children(pid: int) -> dict[str, int]:
+    """The launcher's child processes: node name (from __node:=) -> pid."""
+    found = {}
+    for task in Path(f'/proc/{pid}/task').iterdir():
+        for child in (task / 'children').read_text().split():
+            cmdline = Path(f'/proc/{child}/cmdline').read_bytes().split(b'\0')
+            names = [a.decode()[len('__node:='):] for a in cmdline if a.startswith(b'__node:=')]
+            found[names[0] if names else 'recorder'] = int(child)
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    status = Path(f'/proc/{pid}/status')
+    return status.exists() and 'zombie' not in status.read_text()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_a_dying_child_stops_the_graph_and_is_named(spawn: Callable[..., Child]) -> None:
+    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep')
+    assert wait_until(lambda: 'soccer: running' in launcher.output(), 60.0), launcher.output()
+    children = _children(launcher.process.pid)
+    assert set(children) == {'learner_node', 'worldmodel_node', 'sim_node'}
+    os.kill(children['worldmodel_node'], signal.SIGKILL)
+    assert wait_until(lambda: launcher.poll() is not None, 30.0), launcher.output()[-2000:]
+    assert launcher.poll() == 1
+    assert 'worldmodel_node stopped by itself (killed by SIGKILL)' in launcher.output()
+    assert not any(_alive(pid) for pid in children.values())
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
+        spawn: Callable[..., Child], tmp_path: Path) -> None:
+    bag = tmp_path / 'run'
+    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep',
+                     '--record', str(bag), '--episode-timeout', '5')
+    assert wait_until(lambda: 'episode 3:' in launcher.output(), 90.0), launcher.output()[-3000:]
+    children = _children(launcher.process.pid)
+    launcher.signal(signal.SIGINT)
+    assert wait_until(lambda: launcher.poll() is not None, 30.0)
+    assert launcher.poll() == 0, launcher.output()[-2000:]
+    assert not any(_alive(pid) for pid in children.values())
+
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in info['topics_with_message_count']}
+    assert set(counts) == {'/' + t for t in RECORDED_TOPICS}
+    assert sum(counts.values()) == info['message_count']
+    cycles: dict[str, list[int]] = {topic: [] for topic in counts}
+    with Reader(bag) as reader:  # the independent reader
+        assert reader.message_count == info['message_count']
+        for connection, _, raw in reader.messages():
+            msg = deserialize_message(raw, import_type(connection.msgtype))
+            cycles[connection.topic].append(msg.cycle)
+    # Nothing lost: the world models run 1, 2, 3, ... and every one was answered.
+    models = cycles['/world_model']
+    assert models == list(range(1, len(models) + 1)) and len(models) >= 100
+    assert set(cycles['/command']) >= set(models[:-1])
