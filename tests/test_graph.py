@@ -20,13 +20,8 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from sim_node.config import CYCLE_DT
-from sim_node.handcoded import HandCodedPlayer
-from sim_node.scenarios import reset
-from sim_node.world import World
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel
-from worldmodel_node.model import EpisodeEnd
 from worldmodel_node.topics import STREAM_QOS, WORLD_MODEL
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
@@ -100,40 +95,6 @@ def test_world_model_and_command_cross_between_processes(
     # Commands stop, so does the robot (command_timeout, 0.3 s of simulated time).
     pub.stop()
     assert listener.spin_until(lambda: abs(listener.models[-1].omega) < 0.2, 5.0)
-
-
-def test_demo_closes_the_loop_between_two_ros2_run_processes(
-        ros_env: dict[str, str]) -> None:
-    """``ros2 run soccer_bringup demo``: the hand-coded player scores over ROS in lockstep."""
-    result = subprocess.run([ROS2, 'run', 'soccer_bringup', 'demo', '--episodes', '3',
-                             '--seed', '1'], capture_output=True, text=True, env=ros_env,
-                            timeout=120, cwd='/')
-    assert result.returncode == 0, result.stdout + result.stderr
-    summary = re.search(r'demo: (\d+) episodes, (\d+) goals; (\d+) world models answered',
-                        result.stdout)
-    assert summary, result.stdout
-    episodes, goals, answered = (int(g) for g in summary.groups())
-    assert episodes == 3 and goals >= 2
-    assert answered > 100
-    assert len(re.findall(r'^episode +\d+ +GOAL_FOR', result.stdout, re.MULTILINE)) == goals
-    assert 'no command for cycle' not in result.stdout
-    # Lockstep over two processes is the headless run, cycle for cycle.
-    durations = [float(d) for d in re.findall(r'after +([\d.]+) s', result.stdout)]
-    assert durations == headless_episode_durations(seed=1, episodes=3)
-
-
-def headless_episode_durations(seed: int, episodes: int) -> list[float]:
-    """Seconds of simulated time (cycles x 0.1, the reset cycle included) of each episode."""
-    world = World(seed=seed)
-    player = HandCodedPlayer(world.config.field, world.config.robot)
-    durations, reason = [], EpisodeEnd.NONE
-    for _ in range(episodes):
-        model, cycles = reset(world, 'goalkeeper', reason), 1
-        while world.done is None:
-            model, cycles = world.step(*player(model)), cycles + 1
-        durations.append(round(cycles * CYCLE_DT, 1))
-        reason = world.done
-    return durations
 
 
 def test_param_get_set_changes_a_running_node(

@@ -4,12 +4,22 @@ from __future__ import annotations
 
 import math
 import re
+from collections import Counter
 from pathlib import Path
 
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from soccer_interfaces.msg import Command, LearnerStatus, WorldModel, WorldState
+from learner_node.driver import EpisodeSummary as EpisodeSummaryData
+from learner_node.msgconv import summary_from_msg, summary_to_msg
+from learner_node.skills import SKILL_NAMES
+from soccer_interfaces.msg import (
+    Command,
+    EpisodeSummary,
+    LearnerStatus,
+    WorldModel,
+    WorldState,
+)
 from soccer_interfaces.srv import ResetEpisode, SaveCheckpoint
 from worldmodel_node.model import EpisodeEnd, Opponent, OpponentRole
 from worldmodel_node.model import WorldModel as WorldModelData
@@ -61,11 +71,13 @@ def test_services_have_documented_defaults() -> None:
     assert 'episode' in SaveCheckpoint.Response.get_fields_and_field_types()
 
 
-@pytest.mark.parametrize('msg_type', [WorldModel, WorldState, Command, LearnerStatus])
+@pytest.mark.parametrize('msg_type',
+                         [WorldModel, WorldState, Command, LearnerStatus, EpisodeSummary])
 def test_messages_round_trip_through_cdr(msg_type: type) -> None:
     msg = msg_type()
     msg.header.frame_id = 'field'
-    msg.cycle = 2**40 + 7
+    if hasattr(msg, 'cycle'):
+        msg.cycle = 2**40 + 7
     assert deserialize_message(serialize_message(msg), msg_type) == msg
 
 
@@ -96,3 +108,17 @@ def test_time_conversion(seconds: float) -> None:
     stamp = seconds_to_time(seconds)
     assert 0 <= stamp.nanosec < 1_000_000_000
     assert time_to_seconds(stamp) == pytest.approx(seconds, abs=1e-9)
+
+
+def test_episode_summaries_cross_as_messages() -> None:
+    summary = EpisodeSummaryData(7, -42.5, 120, 'GOAL_FOR', 1, 0,
+                                 Counter({'approachBall': 2, 'shootGoal': 1}))
+    ending = WorldState(source='sim/learner', cycle=999)
+    message = summary_to_msg(summary, ending)
+    assert message.source == 'sim/learner' and list(message.skill_names) == list(SKILL_NAMES)
+    back = summary_from_msg(deserialize_message(serialize_message(message), EpisodeSummary))
+    assert back == EpisodeSummaryData(7, -42.5, 120, 'GOAL_FOR', 1, 0, Counter(
+        {name: summary.skill_use[name] for name in SKILL_NAMES}))
+    message.skill_executions = [1, 2]
+    with pytest.raises(ValueError, match='7 skill names but 2'):
+        summary_from_msg(message)

@@ -195,7 +195,7 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
         assert reader.message_count == info['message_count']
         for connection, _, raw in reader.messages():
             msg = deserialize_message(raw, import_type(connection.msgtype))
-            cycles[connection.topic].append(msg.cycle)
+            cycles[connection.topic].append(msg.cycle if hasattr(msg, 'cycle') else msg.episode)
     # Nothing lost: the world models run 1, 2, 3, ... and every one was answered.
     models = cycles['/world_model']
     assert models == list(range(1, len(models) + 1)) and len(models) >= 100

@@ -2,11 +2,12 @@
 
 Subscribes ``world_state`` (soccer_interfaces/WorldState) and answers each with one ``command``
 (soccer_interfaces/Command naming the cycle it answers; mirrored on ``cmd_vel``) and a
-``learner_status``. The decisions are ``driver.LearnerDriver``'s, the same as in the headless
-trainer. A stale or invalid world state gets a stop at once and nothing is learned across the
-gap; a change of source closes the open steps without an update. The learner's weights and
-counters are loaded from ``checkpoint`` at start, saved every ``checkpoint_every`` episodes, on
-shutdown (Ctrl-C, SIGTERM) and through the ``~/save`` service.
+``learner_status``; each finished episode is published on ``learner_episodes``. The decisions
+are ``driver.LearnerDriver``'s, the same as in the headless trainer. A stale or invalid world
+state gets a stop at once and nothing is learned across the gap; a change of source closes the
+open steps without an update. The learner's weights and counters are loaded from
+``checkpoint`` at start, saved every ``checkpoint_every`` episodes, on shutdown (Ctrl-C,
+SIGTERM) and through the ``~/save`` service.
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from rclpy.parameter import Parameter
 from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import DriverCommand, LearnerDriver
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.msgconv import summary_to_msg
 from learner_node.skills import SKILL_NAMES
-from soccer_interfaces.msg import Command, LearnerStatus, WorldState
+from soccer_interfaces.msg import Command, EpisodeSummary, LearnerStatus, WorldState
 from soccer_interfaces.srv import SaveCheckpoint
 from worldmodel_node.msgconv import world_state_from_msg
 from worldmodel_node.node_support import declare, run_node
@@ -33,6 +35,8 @@ from worldmodel_node.topics import (
     CMD_VEL,
     COMMAND,
     COMMAND_QOS,
+    EPISODES_QOS,
+    LEARNER_EPISODES,
     LEARNER_STATUS,
     STREAM_QOS,
     WORLD_STATE,
@@ -82,6 +86,8 @@ class LearnerNode(Node):
         self._command = self.create_publisher(Command, COMMAND, COMMAND_QOS)
         self._cmd_vel = self.create_publisher(Twist, CMD_VEL, COMMAND_QOS)
         self._status = self.create_publisher(LearnerStatus, LEARNER_STATUS, STREAM_QOS)
+        self._episodes = self.create_publisher(EpisodeSummary, LEARNER_EPISODES,
+                                               EPISODES_QOS)
         self.create_subscription(WorldState, WORLD_STATE, self._on_state, STREAM_QOS)
         self.create_service(SaveCheckpoint, '~/save', self._on_save)
         self._saved_at = self.agent.episodes
@@ -129,6 +135,7 @@ class LearnerNode(Node):
                                       throttle_duration_sec=2.0)
         if len(self.driver.finished) > finished:
             done = self.driver.finished[-1]
+            self._episodes.publish(summary_to_msg(done, msg))
             self.get_logger().info(f'episode {done.episode}: {done.reason}, return '
                                    f'{done.episode_return:.0f} in {done.steps} cycles')
             if (self._checkpoint and self._every

@@ -134,28 +134,43 @@ def success_rate(world: World, agent: HierarchicalAgent, name: str, executions: 
 
 
 class ProgressBar:
-    """A one-line progress bar with the live mean return, on stderr."""
+    """A one-line progress bar with a live figure, on stderr.
+
+    On a terminal it is redrawn in place at most every REDRAW seconds; into a file or pipe it
+    writes a line at every tenth of the way, so logs stay short.
+    """
+
+    REDRAW = 0.1
 
     def __init__(self, total: int, label: str, enabled: bool) -> None:
         self.total, self.label, self.enabled = total, label, enabled and total > 0
         self.start = time.monotonic()
+        self._tty = sys.stderr.isatty()
+        self._drawn_at = 0.0
+        self._tenth = 0
 
     def update(self, done: int, text: str) -> None:
-        """Redraw the bar."""
+        """Show progress (``done`` of ``total``) when it is time to."""
         if not self.enabled:
             return
+        now, last = time.monotonic(), done == self.total
+        tenth = 10 * done // self.total
+        if self._tty and not last and now - self._drawn_at < self.REDRAW:
+            return
+        if not self._tty and tenth == self._tenth and not last:
+            return
+        self._drawn_at, self._tenth = now, tenth
         width = 30
         filled = width * done // self.total
-        rate = done / max(1e-9, time.monotonic() - self.start)
-        sys.stderr.write(f'\r{self.label} [{"#" * filled}{"." * (width - filled)}] '
-                         f'{done}/{self.total} {text} ({rate:.1f}/s)')
-        if done == self.total:
-            sys.stderr.write('\n')
+        rate = done / max(1e-9, now - self.start)
+        line = (f'{self.label} [{"#" * filled}{"." * (width - filled)}] '
+                f'{done}/{self.total} {text} ({rate:.1f}/s)')
+        sys.stderr.write(f'\r{line}' + ('\n' if last else '') if self._tty else line + '\n')
         sys.stderr.flush()
 
 
-def _write_csv(path: Path, rows: list[list]) -> None:
-    """Write the per-episode CSV atomically."""
+def write_csv(path: Path, rows: list[list]) -> None:
+    """Write per-episode rows (``summary_row``) as CSV with a header, atomically."""
     with atomic_path(path) as tmp, tmp.open('w', newline='') as out:
         writer = csv.writer(out)
         writer.writerow(CSV_FIELDS)
@@ -269,11 +284,11 @@ def main(argv: list[str] | None = None) -> int:
                     and len(rows) % args.checkpoint_every == 0):
                 save(agent, args.checkpoint)
             if args.out is not None and len(rows) % 50 == 0:
-                _write_csv(args.out / 'episodes.csv', rows)
+                write_csv(args.out / 'episodes.csv', rows)
 
         train(agent, world, args.scenario, args.episodes, on_episode)
         if args.out is not None:
-            _write_csv(args.out / 'episodes.csv', rows)
+            write_csv(args.out / 'episodes.csv', rows)
         goals = sum(r[4] for r in rows)
         print(f'{args.scenario}: {len(rows)} episodes, mean return of the last 100 '
               f'{sum(returns[-100:]) / len(returns[-100:]):.1f}, {goals} goals')

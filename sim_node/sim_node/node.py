@@ -89,6 +89,10 @@ class SimNode(Node):
             self, 'lockstep_timeout', 1.0,
             "Lockstep: wall-clock seconds to wait for a cycle's command before stopping.",
             low=0.01, high=60.0)
+        self._lockstep_subscribers = declare(
+            self, 'lockstep_subscribers', 1,
+            'Lockstep: world_model subscribers to wait for before stepping (the world-model '
+            'node, and a recorder that must see every cycle).', low=1, high=100)
         use_cmd_vel = declare(self, 'use_cmd_vel', False,
                               'Also drive the robot from geometry_msgs/Twist on cmd_vel.',
                               read_only=True)
@@ -164,6 +168,8 @@ class SimNode(Node):
                 self._command_timeout = p.value
             elif p.name == 'lockstep_timeout':
                 self._lockstep_timeout = p.value
+            elif p.name == 'lockstep_subscribers':
+                self._lockstep_subscribers = p.value
 
     # --- inputs ---------------------------------------------------------------------------
 
@@ -248,8 +254,8 @@ class SimNode(Node):
             self._cycle()
 
     def _connected(self) -> bool:
-        """Lockstep: someone subscribes to world_model and someone publishes commands."""
-        return (self._pub.get_subscription_count() > 0
+        """Lockstep: world_model has its subscribers and someone publishes commands."""
+        return (self._pub.get_subscription_count() >= self._lockstep_subscribers
                 and self._command_sub.get_publisher_count() > 0)
 
     def _cycle(self) -> None:

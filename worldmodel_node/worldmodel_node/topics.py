@@ -12,6 +12,7 @@ WORLD_STATE = 'world_state'
 COMMAND = 'command'
 CMD_VEL = 'cmd_vel'
 LEARNER_STATUS = 'learner_status'
+LEARNER_EPISODES = 'learner_episodes'
 CLOCK = '/clock'
 
 # 10 Hz streams: reliable, so lockstep runs and recordings lose nothing, with a short queue so
@@ -26,3 +27,7 @@ COMMAND_QOS = STREAM_QOS
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+# Finished episodes: rare and each one matters; a late subscriber gets the recent ones.
+EPISODES_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=100,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)

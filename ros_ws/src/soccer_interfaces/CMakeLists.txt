@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WorldState.msg"
   "msg/Command.msg"
   "msg/LearnerStatus.msg"
+  "msg/EpisodeSummary.msg"
   "srv/ResetEpisode.srv"
   "srv/SaveCheckpoint.srv"
   DEPENDENCIES std_msgs builtin_interfaces

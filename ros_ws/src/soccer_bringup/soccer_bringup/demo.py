@@ -1,122 +1,171 @@
-"""``make demo`` until the learner's graph lands: the hand-coded player plays over ROS.
+"""``make demo``: the learning graph plays against the static goalkeeper, recorded to a bag.
 
-It drives the simulated robot against the static goalkeeper, one line per episode.
-
-``sim_node`` runs in a process of its own (lockstep mode); this process answers each of its
-world models with the hand-coded player's command for that cycle, so world models and commands
-cross between the two processes at the graph's pace.
+Pre-trains the seven skills headless when there is no checkpoint yet, then runs sim_node,
+worldmodel_node and learner_node in lockstep (both levels learning), one line per finished
+episode, the graph recorded into ``bags/``. It ends with a learning-curve PNG and a CSV of the
+episodes, and says where everything is. Run it again and the learner carries on from its
+checkpoint: learning is life-long.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+import datetime
+import signal
 import sys
 import time
-from collections import Counter
+from pathlib import Path
+from typing import TextIO
 
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from learner_node.checkpoint import save
+from learner_node.driver import EpisodeSummary
+from learner_node.hierarchy import HierarchicalAgent
+from learner_node.msgconv import summary_from_msg
+from learner_node.plots import learning_curve
+from learner_node.skills import SKILL_NAMES
+from learner_node.trainer import pretrain, summary_row, write_csv
+from sim_node.config import CYCLE_DT
+from sim_node.world import World
+from soccer_bringup.cli.api.graph import cli_node
+from soccer_bringup.graph import GraphOptions
+from soccer_bringup.launcher import Launcher, exit_reason
+from soccer_interfaces.msg import EpisodeSummary as EpisodeSummaryMsg
+from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 
-from sim_node.config import CYCLE_DT, RobotConfig
-from sim_node.handcoded import HandCodedPlayer
-from soccer_bringup.processes import Child
-from soccer_interfaces.msg import Command, WorldModel
-from worldmodel_node.field import FieldConfig
-from worldmodel_node.model import EpisodeEnd
-from worldmodel_node.msgconv import world_model_from_msg
-from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_MODEL
-
-
-class Driver:
-    """Answers each world model with the hand-coded player's command; keeps episode results."""
-
-    def __init__(self, node: Node) -> None:
-        self.player = HandCodedPlayer(FieldConfig(), RobotConfig())
-        self.cycles = 0
-        self.first_arrival: float | None = None
-        self.episodes: list[tuple[int, str, int, Counter]] = []
-        """Finished episodes: (episode, how it ended, cycles, skill counts)."""
-        self._episode = 0
-        self._cycles_in_episode = 0
-        self._skills: Counter = Counter()
-        self._pub = node.create_publisher(Command, COMMAND, COMMAND_QOS)
-        node.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
-
-    def _on_world_model(self, msg: WorldModel) -> None:
-        self.cycles += 1
-        self.first_arrival = self.first_arrival or time.monotonic()
-        if msg.episode != self._episode:
-            if self._episode and msg.last_episode_end != EpisodeEnd.NONE:
-                self.episodes.append((self._episode, EpisodeEnd(msg.last_episode_end).name,
-                                      self._cycles_in_episode, self._skills))
-            self._episode, self._cycles_in_episode, self._skills = msg.episode, 0, Counter()
-        v, omega, kick = self.player(world_model_from_msg(msg))
-        self._skills[self.player.skill] += 1
-        self._cycles_in_episode += 1
-        self._pub.publish(Command(header=msg.header, source=msg.source, cycle=msg.cycle,
-                                  v=v, omega=omega, kick=kick))
+PRETRAIN_EXECUTIONS = 1000
+"""Executions per skill of the headless pre-training (about 30 s for all seven here)."""
 
 
-def _episode_line(episode: int, end: str, cycles: int, skills: Counter) -> str:
-    total = max(1, sum(skills.values()))
-    shares = '  '.join(f'{name} {100 * n / total:3.0f}%' for name, n in skills.most_common(3))
-    return f'episode {episode:3d}  {end:12s} after {cycles * CYCLE_DT:5.1f} s   {shares}'
+def episode_line(summary: EpisodeSummary) -> str:
+    """The live line of one finished episode: number, end, return, goals, skill shares."""
+    total = max(1, sum(summary.skill_use.values()))
+    shares = '  '.join(f'{name} {100 * n / total:3.0f}%'
+                       for name, n in summary.skill_use.most_common(3) if n)
+    return (f'episode {summary.episode:4d}  {summary.reason:12s} '
+            f'return {summary.episode_return:6.0f}  '
+            f'goals {summary.goals_for}:{summary.goals_against}  '
+            f'{summary.steps * CYCLE_DT:5.1f} s   {shares}')
+
+
+def _pretrain(checkpoint: Path, seed: int, executions: int) -> None:
+    print(f'demo: no checkpoint at {checkpoint}: pre-training the seven skills headless '
+          f'({executions} executions each)', flush=True)
+    agent = HierarchicalAgent(seed=seed)
+    rates = pretrain(agent, World(seed=seed), list(SKILL_NAMES), executions, show=True)
+    save(agent, checkpoint)
+    print('demo: skill success over the last 100 executions: '
+          + ', '.join(f'{name} {100 * rate:.0f} %' for name, rate in rates.items()), flush=True)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='ros2 run soccer_bringup demo',
+                                     description=__doc__.split('\n')[0])
+    parser.add_argument('--episodes', type=int, default=150,
+                        help='episodes to play (default 150)')
+    parser.add_argument('--seed', type=int, default=1, help='seed of the run (default 1)')
+    parser.add_argument('--out', type=Path, default=Path('out/demo'),
+                        help='directory of the checkpoint, curve, CSV and log (default out/demo)')
+    parser.add_argument('--bags', type=Path, default=Path('bags'),
+                        help='directory the recording goes into (default bags)')
+    parser.add_argument('--no-record', action='store_true', help='do not record a bag')
+    parser.add_argument('--pretrain', type=int, default=PRETRAIN_EXECUTIONS, metavar='N',
+                        help=f'pre-training executions per skill (default {PRETRAIN_EXECUTIONS})')
+    parser.add_argument('--episode-timeout', type=float, default=20.0,
+                        help='simulated seconds per episode (default 20)')
+    parser.add_argument('--timeout', type=float, default=900.0,
+                        help='give up after this many wall-clock seconds (default 900)')
+    return parser
+
+
+class _Run:
+    """The graph's finished episodes as they arrive."""
+
+    def __init__(self, out: TextIO) -> None:
+        self.episodes: list[EpisodeSummary] = []
+        self._out = out
+
+    def on_episode(self, message: EpisodeSummaryMsg) -> None:
+        summary = summary_from_msg(message)
+        self.episodes.append(summary)
+        print(episode_line(summary), file=self._out, flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the demo for a number of episodes; exit 1 when the simulator failed or never spoke."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--episodes', type=int, default=10, help='episodes to play')
-    parser.add_argument('--seed', type=int, default=1, help='seed of the simulated world')
-    parser.add_argument('--scenario', default='goalkeeper', help='sim_node scenario')
-    parser.add_argument('--timeout', type=float, default=300.0,
-                        help='give up after this many wall-clock seconds')
+    """Run the demo; exit 1 when a node failed or no episode finished in time."""
+    parser = _parser()
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    if args.episodes <= 0:
-        parser.error('--episodes must be positive')
-
-    ros2 = os.path.join(os.path.dirname(sys.executable), 'ros2')
-    sim = Child('sim_node', [ros2, 'run', 'sim_node', 'sim_node', '--ros-args',
-                             '-p', f'seed:={args.seed}', '-p', 'mode:=lockstep',
-                             '-p', f'scenario:={args.scenario}'])
-    context = Context()
-    rclpy.init(args=[], context=context)
-    node = Node('demo_driver', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    driver = Driver(node)
-    print(f'demo: the hand-coded player drives sim_node ({args.scenario}, seed {args.seed}, '
-          f'lockstep) over ROS for {args.episodes} episodes; Ctrl-C stops it', flush=True)
+    if args.episodes <= 0 or args.pretrain <= 0 or args.timeout <= 0:
+        parser.error('--episodes, --pretrain and --timeout must be positive')
+    checkpoint = args.out / 'learner.npz'
+    if not checkpoint.exists():
+        _pretrain(checkpoint, args.seed, args.pretrain)
+    stamp = datetime.datetime.now().strftime('%Y_%m_%d-%H_%M_%S')
+    bag = None if args.no_record else args.bags / f'demo_{stamp}'
+    options = GraphOptions(mode='lockstep', scenario='goalkeeper', seed=args.seed,
+                           checkpoint=str(checkpoint), checkpoint_every=10,
+                           episode_timeout=args.episode_timeout,
+                           record=str(bag) if bag else '')
+    args.out.mkdir(parents=True, exist_ok=True)
+    log_path = args.out / 'graph.log'
+    print(f'demo: the graph learns against the static goalkeeper in lockstep for '
+          f'{args.episodes} episodes (node logs in {log_path}); Ctrl-C stops it', flush=True)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    run = _Run(sys.stdout)
+    culprit = None
     start = time.monotonic()
-    printed = 0
-    try:
-        while (len(driver.episodes) < args.episodes and sim.poll() is None
-               and time.monotonic() - start < args.timeout):
-            executor.spin_once(timeout_sec=0.05)
-            for result in driver.episodes[printed:]:
-                print(_episode_line(*result), flush=True)
-            printed = len(driver.episodes)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-        failed = sim.poll() is not None
-        code = sim.stop()
-    if failed or driver.first_arrival is None:
-        print(f'demo: FAILED: sim_node exited with {code}' if failed
-              else 'demo: FAILED: no world_model arrived', file=sys.stderr)
+    with log_path.open('w') as log, cli_node() as graph:
+        launcher = Launcher(options, out=log, colour=False)
+        graph.node.create_subscription(EpisodeSummaryMsg, LEARNER_EPISODES, run.on_episode,
+                                       EPISODES_QOS)
+        try:
+            launcher.start(graph)
+            graph.wait_for(lambda: (len(run.episodes) >= args.episodes
+                                    or launcher.failed() is not None), args.timeout)
+            culprit = launcher.failed()
+        except KeyboardInterrupt:
+            print('demo: interrupted', flush=True)
+        except RuntimeError as exc:
+            print(f'demo: FAILED: {exc}', file=sys.stderr, flush=True)
+        finally:
+            stopped = launcher.stop()
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    wall = time.monotonic() - start
+    if culprit is not None:
+        print(f'demo: FAILED: {culprit.name} stopped by itself '
+              f'({exit_reason(stopped[culprit.name])}); its log is in {log_path}',
+              file=sys.stderr)
         return 1
-    wall = max(1e-9, time.monotonic() - driver.first_arrival)
-    goals = sum(1 for e in driver.episodes if e[1] == 'GOAL_FOR')
-    print(f'demo: {len(driver.episodes)} episodes, {goals} goals; {driver.cycles} world models '
-          f'answered at {driver.cycles / wall:.0f} cycles/s '
-          f'({driver.cycles * CYCLE_DT / wall:.0f}x real time); '
-          f'sim_node stopped cleanly (exit {code})')
+    if not run.episodes:
+        print(f'demo: FAILED: no episode finished; see {log_path}', file=sys.stderr)
+        return 1
+    return _report(run.episodes, args.out, bag, checkpoint, log_path, wall)
+
+
+def _report(episodes: list[EpisodeSummary], out: Path, bag: Path | None, checkpoint: Path,
+            log_path: Path, wall: float) -> int:
+    """Write the CSV and the curve; say what happened and where everything is."""
+    csv_path = out / 'episodes.csv'
+    write_csv(csv_path, [summary_row(e) for e in episodes])
+    curve = learning_curve([e.episode for e in episodes], [e.episode_return for e in episodes],
+                           out / 'learning_curve.png',
+                           'Learner against the static goalkeeper (graph, lockstep)')
+    goals = sum(e.goals_for for e in episodes)
+    against = sum(e.goals_against for e in episodes)
+    cycles = sum(e.steps for e in episodes)
+    half = max(1, len(episodes) // 2)
+    first = sum(e.episode_return for e in episodes[:half]) / half
+    last = sum(e.episode_return for e in episodes[-half:]) / half
+    print(f'demo: {len(episodes)} episodes (learner episodes {episodes[0].episode}-'
+          f'{episodes[-1].episode}), {goals} goals for, {against} against; mean return '
+          f'{first:.0f} in the first half, {last:.0f} in the second; '
+          f'{cycles / wall:.0f} cycles/s through the graph ({cycles * CYCLE_DT / wall:.0f}x '
+          'real time)')
+    print(f'demo: learning curve {curve}\n'
+          f'demo: episodes       {csv_path}\n'
+          f'demo: checkpoint     {checkpoint} (the next run carries on from it)\n'
+          f'demo: node logs      {log_path}')
+    if bag is not None:
+        print(f'demo: bag          {bag} (ros2 bag info {bag}; opens in Foxglove)')
     return 0
 
 

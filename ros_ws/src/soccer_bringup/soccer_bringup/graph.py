@@ -20,7 +20,8 @@ from sim_node.scenarios import SCENARIOS
 SOURCES = ('sim', 'external')
 """sim: start the simulator; external: world models come from elsewhere (robot bridge, bag)."""
 MODES = ('realtime', 'lockstep')
-RECORDED_TOPICS = ('world_model', 'world_state', 'command', 'learner_status')
+RECORDED_TOPICS = ('world_model', 'world_state', 'command', 'learner_status',
+                   'learner_episodes')
 """What a recording of the graph holds: everything needed to replay or plot a run."""
 
 Value = bool | int | float | str
@@ -159,7 +160,10 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
             'mode': options.mode,
             'seed': options.seed,
             'episode_timeout': options.episode_timeout,
-            **({'lockstep_timeout': 5.0} if lockstep else {}),
+            # In lockstep a recorder must have matched before the first cycle, like the
+            # world-model node, or it would miss the first cycles.
+            **({'lockstep_timeout': 5.0,
+                'lockstep_subscribers': 1 + int(bool(options.record))} if lockstep else {}),
         }, after_graph=True))
     return nodes
 

@@ -26,6 +26,8 @@ from soccer_bringup.processes import Child, stop_all
 
 CONNECT_TIMEOUT = 30.0
 """Seconds to wait for the learner and the world-model node to find each other."""
+RECORDER = 'recorder'
+"""Name of the bag recorder among the children."""
 SETTLE_TIME = 1.0
 """Seconds given to the started nodes to discover each other once the launcher sees them."""
 
@@ -61,7 +63,7 @@ class Launcher:
         """Start every process; RuntimeError when the graph does not connect in time."""
         record = record_arguments(self.options)
         if record is not None:
-            self._start('recorder', [self.ros2, *record])
+            self._start(RECORDER, [self.ros2, *record])
         specs = describe(self.options)
         first = [s for s in specs if not s.after_graph]
         for spec in first:
@@ -103,8 +105,15 @@ class Launcher:
         return next((c for c in self.children if c.poll() is not None), None)
 
     def stop(self) -> dict[str, int]:
-        """Stop every child (SIGINT, then SIGTERM, then SIGKILL); name -> exit code."""
-        return stop_all(list(reversed(self.children)))
+        """Stop every child (SIGINT, then SIGTERM, then SIGKILL); name -> exit code.
+
+        The nodes first, all together; the recorder once they are gone, so that it takes
+        everything they sent.
+        """
+        nodes = [c for c in self.children if c.name != RECORDER]
+        stopped = stop_all(nodes)
+        stopped.update(stop_all([c for c in self.children if c.name == RECORDER]))
+        return stopped
 
     def watch(self, until: Callable[[], bool] = lambda: False, interval: float = 0.1) -> None:
         """Return when a child has exited or ``until()`` holds."""
