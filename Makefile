@@ -26,6 +26,7 @@ test: lint
 bench: setup
 	$(ROS2) run sim_node bench
 	$(ROS2) run learner_node bench
+	$(ROS2) run soccer_bringup bench
 
 lock:
 	@$(PYTHON) tools/bootstrap.py --lock

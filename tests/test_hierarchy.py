@@ -90,3 +90,26 @@ def test_interruption_is_off_by_default_and_can_be_switched_on() -> None:
     result = play_episode(world, agent, 'goalkeeper')
     assert result.steps > 0 and sum(result.skill_use.values()) >= 1
     assert set(result.skill_use) <= set(SKILL_NAMES)
+
+
+def test_switching_skill_learning_off_takes_effect_with_the_next_skill() -> None:
+    """The running execution keeps learning to its end; the next skill learns nothing."""
+    agent = HierarchicalAgent(seed=7)
+    far = Features(ball_visible=True, ball_dist=3.0, ball_angle=0.5)
+    agent.begin_episode(far)
+    running = agent.active
+    agent.config.learn_skills = False
+    agent.apply_switches()
+    assert agent.skills[running].learner.learning
+    assert not any(r.learner.learning for n, r in agent.skills.items() if n != running)
+    # Play on until another execution has begun: from then on no skill learns.
+    world = World(seed=7)
+    before = None
+    for _ in range(5):
+        summary = play_episode(world, agent, 'goalkeeper')
+        assert summary.steps > 0
+        if before is None:
+            before = weights(agent)
+    assert not any(r.learner.learning for r in agent.skills.values())
+    assert changed(before, weights(agent)) <= {'selector'}
+    assert 'selector' in changed(before, weights(agent))

@@ -2,23 +2,34 @@
 
 from __future__ import annotations
 
+import copy
+import math
 import re
+import signal
 import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import ROS2, wait_until
+from diagnostic_msgs.msg import DiagnosticArray
 from test_graph import Listener, ros2
 
 from learner_node.checkpoint import load, save
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import HeadlessGame, pretrain
+from sim_node.scenarios import reset
 from sim_node.world import World
+from soccer_bringup.bench import measure
+from soccer_bringup.graph import GraphOptions
 from soccer_bringup.processes import Child
-from soccer_interfaces.msg import Command, WorldState
-from worldmodel_node.topics import COMMAND, STREAM_QOS, WORLD_STATE
+from soccer_interfaces.msg import Command, LearnerStatus, WorldModel, WorldState
+from soccer_interfaces.srv import SaveCheckpoint
+from worldmodel_node.model import EpisodeEnd
+from worldmodel_node.msgconv import world_model_to_msg
+from worldmodel_node.topics import COMMAND, STREAM_QOS, WORLD_MODEL, WORLD_STATE
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 EPISODE_LINE = re.compile(r'episode (\d+): (\w+), return (-?\d+) in (\d+) cycles')
@@ -42,9 +53,9 @@ def listener(ros_domain: int) -> Watcher:
     watcher.close()
 
 
-def start_graph(spawn: Callable[..., Child], listener: Listener, sim_args: list[str],
+def start_graph(spawn: Callable[..., Child], listener: Listener, sim_args: list[str] | None,
                 learner_args: list[str], worldmodel_args: list[str] = ()) -> dict[str, Child]:
-    """Learner and world-model node first; the simulator once they are connected."""
+    """Learner and world-model node first; the simulator (unless None) once they connect."""
     learner = spawn('learner_node', ROS2, 'run', 'learner_node', 'learner_node', '--ros-args',
                     *learner_args)
     worldmodel = spawn('worldmodel_node', ROS2, 'run', 'worldmodel_node', 'worldmodel_node',
@@ -54,6 +65,8 @@ def start_graph(spawn: Callable[..., Child], listener: Listener, sim_args: list[
         lambda: node.count_publishers('/' + WORLD_STATE) >= 1
         and node.count_subscribers('/' + WORLD_STATE) >= 1, 30.0), learner.output()
     listener.spin_until(lambda: False, 1.0)  # their own discovery of each other (< 1 s here)
+    if sim_args is None:
+        return {'learner': learner, 'worldmodel': worldmodel}
     sim = spawn('sim_node', ROS2, 'run', 'sim_node', 'sim_node', '--ros-args', *sim_args)
     return {'learner': learner, 'worldmodel': worldmodel, 'sim': sim}
 
@@ -118,3 +131,147 @@ def test_stale_input_gets_a_stop_at_once_and_learning_carries_on(
     procs['learner'].stop()
     assert checkpoint.is_file()
     assert 'saved' in procs['learner'].output()
+
+
+def _weights(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path) as data:
+        return {k: data[k].copy() for k in data.files if k != 'meta'}
+
+
+def _save(listener: Listener, path: Path) -> None:
+    """Ask the running learner to save itself to ``path`` (the ~/save service)."""
+    client = listener.node.create_client(SaveCheckpoint, '/learner_node/save')
+    assert listener.spin_until(client.service_is_ready, 20.0)
+    future = client.call_async(SaveCheckpoint.Request(path=str(path)))
+    assert listener.spin_until(future.done, 20.0)
+    assert future.result().success, future.result().message
+    listener.node.destroy_client(client)
+
+
+def _pretrained(tmp_path: Path, executions: int = 150) -> Path:
+    agent = HierarchicalAgent(seed=4)
+    pretrain(agent, World(seed=4), list(SKILL_NAMES), executions, show=False)
+    return save(agent, tmp_path / 'pretrained.npz')
+
+
+def test_bad_input_is_counted_and_teaches_the_learner_nothing(
+        spawn: Callable[..., Child], listener: Listener, tmp_path: Path) -> None:
+    """NaN, out-of-field and nonsense world models: diagnostics count them, weights stay."""
+    checkpoint = _pretrained(tmp_path, 30)
+    diagnostics: list[DiagnosticArray] = []
+    commands: list[Command] = []
+    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    listener.node.create_subscription(Command, COMMAND, commands.append, 10)
+    injector = listener.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+    procs = start_graph(spawn, listener, None, ['-p', f'checkpoint:={checkpoint}'],
+                        ['-p', 'diagnostics_period:=0.2'])
+    assert listener.spin_until(lambda: injector.get_subscription_count() >= 1, 10.0)
+    world = World(seed=8)
+    good = world_model_to_msg(reset(world, 'goalkeeper', EpisodeEnd.NONE), 'field')
+    for i in range(60):
+        bad = copy.deepcopy(good)
+        bad.cycle = good.cycle + i
+        if i % 3 == 0:
+            bad.x = math.nan
+        elif i % 3 == 1:
+            bad.ball_visible, bad.ball_x = True, 40.0
+        else:
+            bad.last_episode_end = 77  # no such end
+        injector.publish(bad)
+        listener.spin_until(lambda: False, 0.01)
+
+    def counts() -> dict[str, int]:
+        if not diagnostics:
+            return {}
+        return {kv.key: int(kv.value) for kv in diagnostics[-1].status[0].values
+                if kv.value.isdigit()}
+
+    assert listener.spin_until(lambda: counts().get('rejected_non_finite', 0) >= 20
+                               and counts().get('rejected_out_of_field', 0) >= 20, 10.0), counts()
+    _save(listener, tmp_path / 'after_bad.npz')
+    after_bad = _weights(tmp_path / 'after_bad.npz')
+    assert all(np.array_equal(after_bad[k], v) for k, v in _weights(checkpoint).items())
+    assert all(c.safety_stop and c.v == 0.0 for c in commands)
+    assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
+
+    # The comparison can tell: a few genuine world models and the weights move.
+    model = good
+    injector.publish(model)
+    for _ in range(40):
+        listener.spin_until(lambda: False, 0.02)
+        model = world_model_to_msg(world.step(0.5, 0.0, False), 'field')
+        injector.publish(model)
+    listener.spin_until(lambda: False, 0.5)
+    _save(listener, tmp_path / 'after_good.npz')
+    after_good = _weights(tmp_path / 'after_good.npz')
+    assert any(not np.array_equal(after_good[k], v) for k, v in after_bad.items())
+
+
+def test_a_killed_learner_resumes_from_its_last_checkpoint(
+        spawn: Callable[..., Child], listener: Listener, tmp_path: Path) -> None:
+    """Kill -9 mid-run; the restarted learner carries on its episode count, losing <= every."""
+    checkpoint, every = tmp_path / 'learner.npz', 2
+    learner_args = ['-p', f'checkpoint:={checkpoint}', '-p', f'checkpoint_every:={every}']
+    procs = start_graph(
+        spawn, listener,
+        ['-p', 'mode:=lockstep', '-p', 'scenario:=goalkeeper', '-p', 'episode_timeout:=2.0'],
+        learner_args, ['-p', 'stale_timeout:=5.0'])
+    assert wait_until(lambda: len(graph_episodes(procs['learner'])) >= 5, 60.0), (
+        procs['learner'].output()[-2000:])
+    procs['learner'].signal(signal.SIGKILL)
+    assert wait_until(lambda: procs['learner'].poll() is not None, 5.0)
+    reached = graph_episodes(procs['learner'])[-1][0]
+
+    again = spawn('learner_again', ROS2, 'run', 'learner_node', 'learner_node', '--ros-args',
+                  *learner_args)
+    loaded = re.compile(r'loaded .* \(episode (\d+)\)')
+    assert wait_until(lambda: loaded.search(again.output()), 20.0), again.output()
+    resumed_at = int(loaded.search(again.output()).group(1))
+    assert reached - every <= resumed_at <= reached
+    assert wait_until(lambda: len(graph_episodes(again)) >= 2, 60.0), again.output()[-2000:]
+    numbers = [n for n, *_ in graph_episodes(again)]
+    assert numbers[:2] == [resumed_at + 1, resumed_at + 2]
+
+
+def test_switching_skill_learning_off_at_runtime(
+        spawn: Callable[..., Child], listener: Listener, tmp_path: Path,
+        ros_env: dict[str, str]) -> None:
+    """After ``ros2 param set ... learn_skills false`` and one more skill, skills stay put."""
+    checkpoint = _pretrained(tmp_path, 30)
+    statuses: list[LearnerStatus] = []
+    listener.node.create_subscription(LearnerStatus, 'learner_status', statuses.append,
+                                      STREAM_QOS)
+    procs = start_graph(
+        spawn, listener,
+        ['-p', 'mode:=lockstep', '-p', 'scenario:=goalkeeper', '-p', 'episode_timeout:=10.0'],
+        ['-p', f'checkpoint:={checkpoint}', '-p', 'checkpoint_every:=0'],
+        ['-p', 'stale_timeout:=5.0'])
+    assert listener.spin_until(lambda: len(statuses) > 50, 30.0), procs['learner'].output()
+    result = ros2(ros_env, 'param', 'set', '/learner_node', 'learn_skills', 'false')
+    assert result.returncode == 0, result.stderr
+    assert wait_until(lambda: 'learn_skills now False' in procs['learner'].output(), 5.0)
+    count = len(statuses)
+
+    def skills_begun_since(index: int) -> int:
+        return sum(1 for s in statuses[index:] if s.skill_age == 0 and s.active_skill)
+
+    assert listener.spin_until(lambda: skills_begun_since(count) >= 2, 30.0)
+    _save(listener, tmp_path / 'b.npz')
+    count = len(statuses)
+    assert listener.spin_until(lambda: skills_begun_since(count) >= 10, 60.0)
+    _save(listener, tmp_path / 'c.npz')
+    b, c = _weights(tmp_path / 'b.npz'), _weights(tmp_path / 'c.npz')
+    assert all(np.array_equal(b[k], c[k]) for k in b if k.startswith('skill_'))
+    assert not np.array_equal(b['selector'], c['selector'])  # the selection still learns
+    assert not statuses[-1].learn_skills and statuses[-1].learn_selection
+
+
+def test_realtime_graph_runs_at_10_hz_and_answers_within_milliseconds(ros_domain: int) -> None:
+    probe = measure(GraphOptions(mode='realtime'), 5.0)
+    for topic in probe.arrivals:
+        assert probe.rate(topic) == pytest.approx(10.0, rel=0.1), topic
+    latency = probe.latencies_ms()
+    assert latency.size >= 40
+    p50, p99 = np.percentile(latency, [50, 99])
+    print(f'learner answer latency: p50 {p50:.2f} ms, p99 {p99:.2f} ms')
+    assert 0.0 < p50 < 5.0

@@ -164,9 +164,15 @@ class HierarchicalAgent:
     # --- switches -----------------------------------------------------------------------
 
     def apply_switches(self) -> None:
-        """Make the learners follow the config's learning switches (call after changing them)."""
-        for runner in self.skills.values():
-            runner.learner.learning = self.config.learn_skills
+        """Make the learners follow the config's learning switches (call after changing them).
+
+        The selector follows at once (its next update is at the next choice); a running skill
+        keeps the setting it began with until it ends, so the switch takes effect with the
+        next skill and no execution is learned in part.
+        """
+        for name, runner in self.skills.items():
+            if name != self.active:
+                runner.learner.learning = self.config.learn_skills
         self.selector.learning = self.config.learn_selection
 
     # --- selection ------------------------------------------------------------------------
@@ -184,6 +190,7 @@ class HierarchicalAgent:
         self.active, self.skill_age = name, 0
         self._option_reward, self._option_cycles = 0.0, 0
         self.episode_skill_use[name] += 1
+        self.skills[name].learner.learning = self.config.learn_skills
         if f.ball_in_fingers:
             self.owning_choices[name] += 1
         return self.skills[name].start(f)

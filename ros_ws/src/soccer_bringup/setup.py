@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'demo = soccer_bringup.demo:main',
             'soccer = soccer_bringup.launcher:main',
+            'bench = soccer_bringup.bench:main',
             'ros2 = soccer_bringup.cli.main:main',
         ],
     },

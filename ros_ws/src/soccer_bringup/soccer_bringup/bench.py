@@ -1,0 +1,122 @@
+"""``ros2 run soccer_bringup bench``: the graph's speed through its three processes.
+
+Lockstep: cycles per second the simulator, world-model node and learner sustain together.
+Realtime: the rates of ``world_model``, ``world_state`` and ``command`` (10 Hz expected) and
+how long the learner takes to answer a world state, from the DDS source timestamps of the
+world state (sent by worldmodel_node) and of the command answering it (sent by learner_node),
+both taken from the machine's clock.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from soccer_bringup.cli.api.graph import CliNode, cli_node
+from soccer_bringup.graph import GraphOptions
+from soccer_bringup.launcher import Launcher
+from soccer_interfaces.msg import Command, WorldModel, WorldState
+from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_MODEL, WORLD_STATE
+
+
+@dataclass
+class Arrival:
+    """One message seen by the probe."""
+
+    cycle: int
+    sent_ns: int
+    """DDS source timestamp: when the publisher sent it (system clock, ns)."""
+    received: float
+    """When the probe took it (monotonic seconds)."""
+
+
+class GraphProbe:
+    """Watches world_model, world_state and command on a node; rates and answer latencies."""
+
+    def __init__(self, cli: CliNode) -> None:
+        self.arrivals: dict[str, list[Arrival]] = {WORLD_MODEL: [], WORLD_STATE: [], COMMAND: []}
+        for topic, kind, qos in ((WORLD_MODEL, WorldModel, STREAM_QOS),
+                                 (WORLD_STATE, WorldState, STREAM_QOS),
+                                 (COMMAND, Command, COMMAND_QOS)):
+            cli.node.create_subscription(kind, topic, self._keeper(topic), qos)
+
+    def _keeper(self, topic: str) -> Callable[[object, dict], None]:
+        kept = self.arrivals[topic]
+
+        def keep(msg: WorldModel | WorldState | Command, info: dict) -> None:
+            if topic == WORLD_STATE and not msg.valid:
+                return
+            kept.append(Arrival(msg.cycle, int(info['source_timestamp']), time.monotonic()))
+        return keep
+
+    def clear(self) -> None:
+        """Forget everything seen so far (the start-up)."""
+        for kept in self.arrivals.values():
+            kept.clear()
+
+    def rate(self, topic: str) -> float:
+        """Messages per second of a topic between its first and last arrival."""
+        kept = self.arrivals[topic]
+        if len(kept) < 2:
+            return 0.0
+        return (len(kept) - 1) / max(1e-9, kept[-1].received - kept[0].received)
+
+    def latencies_ms(self) -> np.ndarray:
+        """For each answered world state: command sent minus world state sent, milliseconds."""
+        states = {a.cycle: a.sent_ns for a in self.arrivals[WORLD_STATE]}
+        return np.array([(c.sent_ns - states[c.cycle]) / 1e6
+                         for c in self.arrivals[COMMAND] if c.cycle in states])
+
+    def cycles(self) -> int:
+        """World models seen."""
+        return len(self.arrivals[WORLD_MODEL])
+
+
+def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphProbe:
+    """Run the graph for ``seconds`` after its first world model; the probe with what it saw."""
+    with cli_node() as cli:
+        probe = GraphProbe(cli)
+        launcher = Launcher(options, out=out, colour=False)
+        try:
+            launcher.start(cli)
+            if not cli.wait_for(lambda: probe.cycles() > 0 or launcher.failed(), 60.0):
+                raise RuntimeError('no world model within 60 s')
+            cli.spin_for(1.0)  # let discovery and the first episode settle
+            probe.clear()
+            cli.spin_for(seconds)
+            failed = launcher.failed()
+            if failed is not None:
+                raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
+        finally:
+            launcher.stop()
+    return probe
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Measure lockstep throughput and realtime latency; print the figures."""
+    parser = argparse.ArgumentParser(prog='ros2 run soccer_bringup bench',
+                                     description=__doc__.split('\n')[0])
+    parser.add_argument('--seconds', type=float, default=10.0,
+                        help='seconds measured in each mode (default 10)')
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    lockstep = measure(GraphOptions(mode='lockstep', episode_timeout=20.0), args.seconds)
+    print(f'lockstep: {lockstep.rate(WORLD_MODEL):.0f} cycles/s through sim_node, '
+          f'worldmodel_node and learner_node ({lockstep.cycles()} cycles in {args.seconds:g} s)')
+    realtime = measure(GraphOptions(mode='realtime'), args.seconds)
+    rates = ', '.join(f'{topic} {realtime.rate(topic):.2f} Hz' for topic in realtime.arrivals)
+    latency = realtime.latencies_ms()
+    print(f'realtime: {rates}')
+    if latency.size:
+        p50, p99 = np.percentile(latency, [50, 99])
+        print(f'realtime: learner answer latency p50 {p50:.2f} ms, p99 {p99:.2f} ms, '
+              f'max {latency.max():.2f} ms over {latency.size} world states')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
