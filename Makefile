@@ -27,6 +27,7 @@ bench: setup
 	$(ROS2) run sim_node bench
 	$(ROS2) run learner_node bench
 	$(ROS2) run soccer_bringup bench
+	$(ROS2) run soccer_bringup bag_bench
 
 lock:
 	@$(PYTHON) tools/bootstrap.py --lock

@@ -167,10 +167,17 @@ class LearnerNode(Node):
             status.selector_q = [float(q) for q in a.selector_values(state.features)]
         self._status.publish(status)
 
+    def _log(self, level: str, text: str) -> None:
+        """Log, also while shutting down, when rosout is already gone with the context."""
+        if self.context.ok():
+            getattr(self.get_logger(), level)(text)
+        else:
+            print(f'[{level.upper()}] [{self.get_name()}]: {text}', file=sys.stderr, flush=True)
+
     def _save(self, path: str | None = None) -> Path:
         target = save(self.agent, path or self._checkpoint)
         self._saved_at = self.agent.episodes
-        self.get_logger().info(f'saved {target} (episode {self.agent.episodes})')
+        self._log('info', f'saved {target} (episode {self.agent.episodes})')
         return target
 
     def _save_logged(self) -> None:
@@ -178,7 +185,7 @@ class LearnerNode(Node):
         try:
             self._save()
         except (OSError, CheckpointError) as exc:
-            self.get_logger().error(f'could not save {self._checkpoint}: {exc}')
+            self._log('error', f'could not save {self._checkpoint}: {exc}')
 
     def _on_save(self, request: SaveCheckpoint.Request,
                  response: SaveCheckpoint.Response) -> SaveCheckpoint.Response:

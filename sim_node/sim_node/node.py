@@ -89,10 +89,11 @@ class SimNode(Node):
             self, 'lockstep_timeout', 1.0,
             "Lockstep: wall-clock seconds to wait for a cycle's command before stopping.",
             low=0.01, high=60.0)
-        self._lockstep_subscribers = declare(
-            self, 'lockstep_subscribers', 1,
-            'Lockstep: world_model subscribers to wait for before stepping (the world-model '
-            'node, and a recorder that must see every cycle).', low=1, high=100)
+        self._min_subscribers = declare(
+            self, 'min_subscribers', 1,
+            'world_model subscribers to wait for before the first cycle, and in lockstep '
+            'before every cycle (the world-model node; 2 with a recorder that must see all).',
+            low=1, high=100)
         use_cmd_vel = declare(self, 'use_cmd_vel', False,
                               'Also drive the robot from geometry_msgs/Twist on cmd_vel.',
                               read_only=True)
@@ -114,6 +115,8 @@ class SimNode(Node):
         self.ignored_commands = 0
         self.lockstep_timeouts = 0
         self._listeners_at_publish = 0
+        self._started = False
+        """Realtime: whether the first cycle has gone out to its readers."""
 
         self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
         self._clock_pub = self.create_publisher(Clock, CLOCK, CLOCK_QOS)
@@ -168,8 +171,8 @@ class SimNode(Node):
                 self._command_timeout = p.value
             elif p.name == 'lockstep_timeout':
                 self._lockstep_timeout = p.value
-            elif p.name == 'lockstep_subscribers':
-                self._lockstep_subscribers = p.value
+            elif p.name == 'min_subscribers':
+                self._min_subscribers = p.value
 
     # --- inputs ---------------------------------------------------------------------------
 
@@ -234,7 +237,12 @@ class SimNode(Node):
 
     def _on_timer(self) -> None:
         """Realtime: run a cycle. Lockstep: proceed with a stop when the answer is overdue."""
-        if self._mode == 'realtime':
+        if self._mode == 'realtime' and not self._started:
+            # Hold the first cycle until its readers are there, then send it again for them.
+            if self._pub.get_subscription_count() >= self._min_subscribers:
+                self._started = True
+                self._publish(self._world.observe())
+        elif self._mode == 'realtime':
             if self._world.time - self._command_time > self._command_timeout:
                 self._command = (0.0, 0.0, False)
             self._cycle()
@@ -255,7 +263,7 @@ class SimNode(Node):
 
     def _connected(self) -> bool:
         """Lockstep: world_model has its subscribers and someone publishes commands."""
-        return (self._pub.get_subscription_count() >= self._lockstep_subscribers
+        return (self._pub.get_subscription_count() >= self._min_subscribers
                 and self._command_sub.get_publisher_count() > 0)
 
     def _cycle(self) -> None:

@@ -25,6 +25,8 @@ setup(
             'demo = soccer_bringup.demo:main',
             'soccer = soccer_bringup.launcher:main',
             'bench = soccer_bringup.bench:main',
+            'render_bag = soccer_bringup.bag.render:main',
+            'bag_bench = soccer_bringup.bag.bench:main',
             'ros2 = soccer_bringup.cli.main:main',
         ],
     },

@@ -160,10 +160,10 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
             'mode': options.mode,
             'seed': options.seed,
             'episode_timeout': options.episode_timeout,
-            # In lockstep a recorder must have matched before the first cycle, like the
-            # world-model node, or it would miss the first cycles.
-            **({'lockstep_timeout': 5.0,
-                'lockstep_subscribers': 1 + int(bool(options.record))} if lockstep else {}),
+            # A recorder must have matched before the first cycle, like the world-model node,
+            # or it would miss the first cycles.
+            'min_subscribers': 1 + int(bool(options.record)),
+            **({'lockstep_timeout': 5.0} if lockstep else {}),
         }, after_graph=True))
     return nodes
 
@@ -172,4 +172,5 @@ def record_arguments(options: GraphOptions) -> list[str] | None:
     """The ``ros2 bag record`` arguments recording this graph, or None when not recording."""
     if not options.record:
         return None
-    return ['bag', 'record', '-s', 'mcap', '-o', options.record, *RECORDED_TOPICS]
+    return ['bag', 'record', '-s', 'mcap', '--storage-preset-profile', 'zstd_fast',
+            '-o', options.record, *RECORDED_TOPICS]

@@ -1,7 +1,9 @@
-"""metadata.yaml of a rosbag2 bag (``rosbag2_bagfile_information``, version 9, as Jazzy writes).
+"""metadata.yaml of a rosbag2 bag (``rosbag2_bagfile_information``).
 
-Version 9 stores each topic's offered QoS profiles as a list of mappings with policy names
-('reliable', 'volatile', ...); the same text is the MCAP channel's ``offered_qos_profiles``.
+Written as version 9, as Jazzy writes it; read back from version 1 on. Version 9 stores each
+topic's offered QoS profiles as a list of mappings with policy names ('reliable', 'volatile',
+...); older versions as one YAML string with the rmw enum numbers. Read profiles are always
+given in the version 9 form. The same text is the MCAP channel's ``offered_qos_profiles``.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from worldmodel_node.atomic import atomic_path
 
@@ -49,6 +51,54 @@ def qos_text(profiles: list[QoSProfile]) -> str:
     return yaml.safe_dump([qos_dict(q) for q in profiles], sort_keys=False).rstrip('\n')
 
 
+# rmw's enum numbers, as metadata before version 9 writes them.
+_POLICY_NAMES = {
+    'history': ('system_default', 'keep_last', 'keep_all', 'unknown'),
+    'reliability': ('system_default', 'reliable', 'best_effort', 'unknown', 'best_available'),
+    'durability': ('system_default', 'transient_local', 'volatile', 'unknown', 'best_available'),
+    'liveliness': ('system_default', 'automatic', 'manual_by_node', 'manual_by_topic', 'unknown',
+                   'best_available'),
+}
+
+
+class MetadataError(ValueError):
+    """A metadata.yaml (or MCAP ``rosbag2`` record) that cannot be understood."""
+
+
+def parse_qos(value: object, where: str) -> list[dict]:
+    """Offered QoS profiles of any metadata version, as version 9 mappings."""
+    if value in (None, ''):
+        return []
+    if isinstance(value, str):
+        try:
+            value = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise MetadataError(f'{where}: offered_qos_profiles is not YAML: {exc}') from None
+    if not isinstance(value, list) or not all(isinstance(p, dict) for p in value):
+        raise MetadataError(f'{where}: offered_qos_profiles is not a list of profiles')
+    profiles = []
+    for profile in value:
+        converted = dict(profile)
+        for policy, names in _POLICY_NAMES.items():
+            number = converted.get(policy)
+            if isinstance(number, int) and not isinstance(number, bool):
+                converted[policy] = names[number] if 0 <= number < len(names) else 'unknown'
+        profiles.append(converted)
+    return profiles
+
+
+def qos_profile(profiles: list[dict], depth: int) -> QoSProfile:
+    """A QoS for republishing a topic like its recorded publishers offered it."""
+    first = profiles[0] if profiles else {}
+    reliable = first.get('reliability', 'reliable') != 'best_effort'
+    transient = first.get('durability', 'volatile') == 'transient_local'
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if transient
+                    else DurabilityPolicy.VOLATILE))
+
+
 @dataclass
 class TopicInfo:
     """One recorded topic."""
@@ -56,9 +106,10 @@ class TopicInfo:
     name: str
     type: str
     """'pkg/msg/Type'."""
-    type_hash: str
+    type_hash: str = ''
     offered_qos: list[dict] = field(default_factory=list)
     message_count: int = 0
+    serialization_format: str = 'cdr'
 
 
 @dataclass
@@ -72,19 +123,22 @@ class BagInfo:
     message_count: int = 0
     compression_format: str = ''
     compression_mode: str = ''
+    storage_identifier: str = 'mcap'
+    ros_distro: str = ROS_DISTRO
+    version: int = VERSION
 
     def as_yaml(self) -> str:
         """The metadata.yaml text."""
         duration = max(0, self.end_ns - self.start_ns)
         info = {
             'version': VERSION,
-            'storage_identifier': 'mcap',
+            'storage_identifier': self.storage_identifier,
             'duration': {'nanoseconds': duration},
             'starting_time': {'nanoseconds_since_epoch': self.start_ns},
             'message_count': self.message_count,
             'topics_with_message_count': [
                 {'topic_metadata': {'name': t.name, 'type': t.type,
-                                    'serialization_format': 'cdr',
+                                    'serialization_format': t.serialization_format,
                                     'offered_qos_profiles': t.offered_qos,
                                     'type_description_hash': t.type_hash},
                  'message_count': t.message_count}
@@ -96,7 +150,7 @@ class BagInfo:
                        'duration': {'nanoseconds': duration},
                        'message_count': self.message_count} for f in self.files],
             'custom_data': None,
-            'ros_distro': ROS_DISTRO,
+            'ros_distro': self.ros_distro,
         }
         return yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False)
 
@@ -106,3 +160,45 @@ class BagInfo:
         with atomic_path(target) as tmp:
             tmp.write_text(self.as_yaml())
         return target
+
+
+def _section(data: object, key: str, kind: type, where: str) -> object:
+    value = data.get(key) if isinstance(data, dict) else None
+    if not isinstance(value, kind):
+        raise MetadataError(f'{where}: {key} is missing or not a {kind.__name__}')
+    return value
+
+
+def parse_metadata(text: str, where: str) -> BagInfo:
+    """A metadata.yaml text (any version; with or without the top-level key) as a BagInfo."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise MetadataError(f'{where}: not YAML: {exc}') from None
+    if isinstance(data, dict) and 'rosbag2_bagfile_information' in data:
+        data = data['rosbag2_bagfile_information']
+    version = _section(data, 'version', int, where)
+    start = _section(_section(data, 'starting_time', dict, where),
+                     'nanoseconds_since_epoch', int, where)
+    duration = _section(_section(data, 'duration', dict, where), 'nanoseconds', int, where)
+    topics = []
+    for i, entry in enumerate(_section(data, 'topics_with_message_count', list, where)):
+        meta = _section(entry, 'topic_metadata', dict, f'{where}: topic {i}')
+        name = _section(meta, 'name', str, f'{where}: topic {i}')
+        topics.append(TopicInfo(
+            name=name, type=_section(meta, 'type', str, f'{where}: {name}'),
+            type_hash=str(meta.get('type_description_hash', '') or ''),
+            offered_qos=parse_qos(meta.get('offered_qos_profiles'), f'{where}: {name}'),
+            message_count=int(entry.get('message_count', 0)),
+            serialization_format=str(meta.get('serialization_format', 'cdr'))))
+    files = data.get('relative_file_paths') or [
+        f.get('path') for f in data.get('files', []) if isinstance(f, dict)]
+    if not files or not all(isinstance(f, str) for f in files):
+        raise MetadataError(f'{where}: relative_file_paths names no files')
+    return BagInfo(
+        files=list(files), topics=topics, start_ns=start, end_ns=start + duration,
+        message_count=int(data.get('message_count', sum(t.message_count for t in topics))),
+        compression_format=str(data.get('compression_format', '') or ''),
+        compression_mode=str(data.get('compression_mode', '') or ''),
+        storage_identifier=str(data.get('storage_identifier', '')),
+        ros_distro=str(data.get('ros_distro', '') or ''), version=version)

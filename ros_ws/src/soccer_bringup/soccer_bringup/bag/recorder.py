@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable, Iterable
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 
 from soccer_bringup.bag.writer import BagWriter
 from soccer_bringup.cli.api.graph import CliNode, absolute_name
@@ -34,7 +35,7 @@ class Recorder:
         self.subscribed: dict[str, str] = {}
         """Topic -> type of every subscription made."""
         self._channels: dict[str, int] = {}
-        self._subscriptions = []
+        self._subscriptions: list[tuple[Subscription, Callable[[bytes, dict], None]]] = []
 
     def _wants(self, topic: str) -> bool:
         if self.wanted is not None:
@@ -49,12 +50,30 @@ class Recorder:
             if topic in self.subscribed or not types or not self._wants(topic):
                 continue
             type_name = types[0]
-            self._subscriptions.append(self.cli.node.create_subscription(
-                import_type(type_name), topic, self._callback(topic, type_name),
-                self._qos(topic), raw=True))
+            record = self._callback(topic, type_name)
+            self._subscriptions.append((self.cli.node.create_subscription(
+                import_type(type_name), topic, record, self._qos(topic), raw=True), record))
             self.subscribed[topic] = type_name
             new.append(topic)
         return new
+
+    def drain(self) -> int:
+        """Take every message already waiting on every subscription; how many.
+
+        The executor takes one message per wait; at thousands of messages per second the
+        waits cost more than the messages, so the recorder empties the queues itself between
+        them (with the call rclpy's executor makes).
+        """
+        taken = 0
+        for subscription, record in self._subscriptions:
+            while True:
+                with subscription.handle:
+                    got = subscription.handle.take_message(subscription.msg_type, True)
+                if got is None:
+                    break
+                record(*got)
+                taken += 1
+        return taken
 
     def _qos(self, topic: str) -> QoSProfile:
         infos = self.cli.node.get_publishers_info_by_topic(topic)

@@ -1,5 +1,10 @@
 """Writing a rosbag2 MCAP bag: a directory with ``<name>_0.mcap`` and ``metadata.yaml``.
 
+Two kinds of compression, as rosbag2 has them: the MCAP storage's chunk compression (the
+``zstd_fast`` storage preset; invisible in metadata.yaml) and rosbag2's per-message compression
+(``--compression-mode message``: each message's bytes zstd-compressed, which metadata.yaml
+announces so that readers decompress them).
+
 The MCAP file has the ``ros2`` profile, one ``ros2msg`` schema per type, ``cdr`` channels with
 ``offered_qos_profiles`` and ``topic_type_hash`` metadata, messages stamped with log time
 (received) and publish time (sent), and closes with the ``rosbag2`` metadata record. Messages
@@ -11,13 +16,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import zstandard
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 
 from soccer_bringup.bag.definitions import message_definition, type_hash
 from soccer_bringup.bag.metadata import BagInfo, TopicInfo, qos_dict, qos_text
 
-COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
+CHUNK_COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
 CHUNK_SIZE = 256 * 1024
 """Bytes per chunk: about 20 s of the graph's topics, the most a killed recording loses."""
 LIBRARY = 'soccer_bringup rosbag2 writer'
@@ -26,10 +32,11 @@ LIBRARY = 'soccer_bringup rosbag2 writer'
 class BagWriter:
     """One bag being written; ``close()`` finishes the MCAP file and writes metadata.yaml."""
 
-    def __init__(self, directory: str | Path, compression: str = 'none',
-                 chunk_size: int = CHUNK_SIZE) -> None:
-        if compression not in COMPRESSIONS:
-            raise ValueError(f'compression {compression!r}: one of {", ".join(COMPRESSIONS)}')
+    def __init__(self, directory: str | Path, chunk_compression: str = 'none',
+                 compress_messages: bool = False, chunk_size: int = CHUNK_SIZE) -> None:
+        if chunk_compression not in CHUNK_COMPRESSIONS:
+            raise ValueError(f'chunk compression {chunk_compression!r}: one of '
+                             f'{", ".join(CHUNK_COMPRESSIONS)}')
         self.directory = Path(directory)
         if self.directory.exists():
             raise FileExistsError(f'bag directory {self.directory} already exists')
@@ -37,14 +44,15 @@ class BagWriter:
         self.path = self.directory / f'{self.directory.name}_0.mcap'
         self._stream = open(self.path, 'wb')  # noqa: SIM115 - closed in close()
         self._mcap = Writer(self._stream, chunk_size=chunk_size,
-                            compression=COMPRESSIONS[compression])
+                            compression=CHUNK_COMPRESSIONS[chunk_compression])
+        self._compressor = zstandard.ZstdCompressor() if compress_messages else None
         self._mcap.start(profile='ros2', library=LIBRARY)
         self._schemas: dict[str, int] = {}
         self._topics: dict[int, TopicInfo] = {}
         self._sequence = 0
         self.info = BagInfo(files=[self.path.name], topics=[],
-                            compression_format='zstd' if compression == 'zstd' else '',
-                            compression_mode='message' if compression == 'zstd' else '')
+                            compression_format='zstd' if compress_messages else '',
+                            compression_mode='message' if compress_messages else '')
 
     def add_topic(self, name: str, type_name: str, offered: list[QoSProfile]) -> int:
         """Register a topic; the channel id to write its messages with."""
@@ -65,6 +73,8 @@ class BagWriter:
 
     def write(self, channel: int, data: bytes, log_time: int, publish_time: int) -> None:
         """One serialized (CDR) message; times in nanoseconds since the epoch."""
+        if self._compressor is not None:
+            data = self._compressor.compress(data)
         self._mcap.add_message(channel_id=channel, log_time=log_time, data=data,
                                publish_time=publish_time, sequence=self._sequence)
         self._sequence += 1

@@ -1,4 +1,4 @@
-"""``ros2 bag record``: record topics into a rosbag2 MCAP bag, like the real tool."""
+"""``ros2 bag record | play | info``: rosbag2 MCAP bags, with the real tool's syntax."""
 
 from __future__ import annotations
 
@@ -10,7 +10,10 @@ import time
 from pathlib import Path
 
 from soccer_bringup.bag.definitions import UnknownTypeError
+from soccer_bringup.bag.player import Player
+from soccer_bringup.bag.reader import BagError, BagReader
 from soccer_bringup.bag.recorder import Recorder
+from soccer_bringup.bag.summary import format_info
 from soccer_bringup.bag.writer import BagWriter
 from soccer_bringup.cli.api.graph import CliNode, cli_node
 
@@ -33,14 +36,71 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     record.add_argument('-s', '--storage', default='mcap', choices=['mcap'],
                         help='Storage identifier (only mcap)')
     record.add_argument('--compression-mode', choices=['none', 'message'], default='none',
-                        help='Compress each chunk (message) or not')
+                        help="rosbag2's compression: 'message' compresses each message "
+                             '(file compression is not supported)')
     record.add_argument('--compression-format', choices=['zstd'], default='zstd',
                         help='Compression format (only zstd)')
+    record.add_argument('--storage-preset-profile', choices=['none', 'zstd_fast'],
+                        default='none', help='MCAP storage preset: zstd_fast compresses chunks')
+
+
+    play = verbs.add_parser('play', help='Play back ROS data from a bag')
+    play.add_argument('bag_path', help='Bag to open (directory or .mcap file)')
+    play.add_argument('-r', '--rate', type=float, default=1.0,
+                      help='rate at which to play back messages; valid range > 0.0')
+    play.add_argument('--topics', nargs='+', help='topics to replay (default: all)')
+    play.add_argument('--clock', type=float, nargs='?', const=40.0, metavar='HZ',
+                      help='publish /clock at this frequency in Hz (default 40 when given)')
+    play.add_argument('-l', '--loop', action='store_true',
+                      help='enables loop playback when playing a bagfile')
+    play.add_argument('-d', '--delay', type=float, default=0.0,
+                      help='sleep duration before play (each loop), in seconds')
+    info = verbs.add_parser('info', help='Print information about a bag to the screen')
+    info.add_argument('bag_path', help='Bag to open (directory or .mcap file)')
 
 
 def main(args: argparse.Namespace) -> int:
     """Run the chosen verb."""
-    return _record(args)
+    verbs = {'record': _record, 'play': _play, 'info': _info}
+    try:
+        return verbs[args.verb](args)
+    except BagError as exc:
+        print(f'[ERROR] [ros2bag]: {exc}', file=sys.stderr)
+        return 1
+
+
+def _info(args: argparse.Namespace) -> int:
+    reader = BagReader(args.bag_path)
+    info = reader.info()
+    recovered = None if reader.metadata is not None else reader.recovered
+    print(format_info(info, reader.size(), recovered), end='')
+    return 0
+
+
+def _play(args: argparse.Namespace) -> int:
+    if not args.rate > 0 or args.delay < 0 or (args.clock is not None and not args.clock > 0):
+        print('[ERROR] [ros2bag]: --rate and --clock must be positive, --delay not negative',
+              file=sys.stderr)
+        return 2
+    reader = BagReader(args.bag_path)
+    _stop_on_signals()
+    try:
+        with cli_node() as cli:
+            player = Player(cli, reader, args.rate, args.topics, args.clock)
+            while True:
+                time.sleep(args.delay)
+                stats = player.play()
+                print(f'[INFO] [rosbag2_player]: played {stats.published} messages',
+                      flush=True)
+                if not args.loop:
+                    break
+            cli.spin_for(0.5)  # let reliable subscribers take the last messages
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    return 0
 
 
 def _record(args: argparse.Namespace) -> int:
@@ -48,13 +108,14 @@ def _record(args: argparse.Namespace) -> int:
         print('Must specify only one option out of topics or --all', file=sys.stderr)
         return 2
     output = Path(args.output or datetime.datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S'))
-    compression = 'zstd' if args.compression_mode == 'message' else 'none'
     try:
-        writer = BagWriter(output, compression=compression)
+        writer = BagWriter(output, chunk_compression=(
+            'zstd' if args.storage_preset_profile == 'zstd_fast' else 'none'),
+            compress_messages=args.compression_mode == 'message')
     except (FileExistsError, OSError) as exc:
         print(f'[ERROR] [ros2bag]: {exc}', file=sys.stderr)
         return 1
-    signal.signal(signal.SIGTERM, _interrupt)
+    _stop_on_signals()
     with cli_node() as cli:
         recorder = Recorder(cli, writer, None if args.all else args.topics)
         try:
@@ -67,6 +128,7 @@ def _record(args: argparse.Namespace) -> int:
             return 1
         finally:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            signal.signal(signal.SIGINT, signal.default_int_handler)
     writer.close()
     print(f'[INFO] [rosbag2_recorder]: Recording stopped; {writer.info.message_count} messages '
           f'in {output}', flush=True)
@@ -75,6 +137,15 @@ def _record(args: argparse.Namespace) -> int:
 
 def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
+
+
+def _stop_on_signals() -> None:
+    """Make SIGINT and SIGTERM end a recording or replay cleanly.
+
+    Also when started in the background of a script, where SIGINT comes ignored.
+    """
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
 
 
 def _spin(cli: CliNode, recorder: Recorder, writer: BagWriter) -> None:
@@ -90,3 +161,4 @@ def _spin(cli: CliNode, recorder: Recorder, writer: BagWriter) -> None:
             writer.flush()
             next_flush = now + FLUSH_PERIOD
         cli.executor.spin_once(timeout_sec=0.05)
+        recorder.drain()

@@ -1,0 +1,146 @@
+"""Bags and the running graph: replaying, recording that is killed, replay determinism."""
+
+from __future__ import annotations
+
+import itertools
+import shutil
+import signal
+import statistics
+import subprocess
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from conftest import ROOT, ROS2, wait_until
+from PIL import Image
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from test_bags import world_models, write_bag
+from test_learner_graph import Watcher, start_graph
+
+from learner_node.checkpoint import save
+from learner_node.hierarchy import HierarchicalAgent
+from learner_node.skills import SKILL_NAMES
+from learner_node.trainer import pretrain
+from sim_node.world import World
+from soccer_bringup.bag.reader import BagReader
+from soccer_bringup.bag.render import main as render_bag
+from soccer_bringup.processes import Child
+from soccer_interfaces.msg import Command, WorldModel
+from worldmodel_node.topics import CLOCK_QOS, COMMAND, STREAM_QOS, WORLD_MODEL
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
+SAMPLE = ROOT / 'bags' / 'sample'
+
+
+@pytest.fixture
+def listener(ros_domain: int) -> Watcher:
+    watcher = Watcher()
+    yield watcher
+    watcher.close()
+
+
+def test_play_republishes_every_message_with_its_timing(
+        listener: Watcher, ros_env: dict[str, str], tmp_path: Path) -> None:
+    models = world_models(20)
+    write_bag(tmp_path / 'b', models)
+    got: list[tuple[float, WorldModel]] = []
+    clock: list[Clock] = []
+    listener.node.create_subscription(WorldModel, WORLD_MODEL,
+                                      lambda m: got.append((time.monotonic(), m)), STREAM_QOS)
+    listener.node.create_subscription(Clock, '/clock', clock.append, CLOCK_QOS)
+    play = Child('play', [ROS2, 'bag', 'play', str(tmp_path / 'b'), '--rate', '2',
+                          '--clock', '50', '--delay', '1.5'], env=ros_env, out=None)
+    try:
+        assert listener.spin_until(lambda: len(got) == 20, 30.0), play.output()
+        assert listener.spin_until(lambda: play.poll() is not None, 10.0)
+    finally:
+        play.stop()
+    assert play.poll() == 0, play.output()
+    assert [m for _, m in got] == models
+    gaps = [b - a for (a, _), (b, _) in itertools.pairwise(got)]
+    assert statistics.median(gaps) == pytest.approx(0.05, abs=0.01)  # 0.1 s apart, rate 2
+    stamps = [c.clock.sec + c.clock.nanosec * 1e-9 for c in clock]
+    assert len(stamps) >= 20 and stamps == sorted(stamps)
+    assert stamps[0] >= 1_700_000_000.0 and stamps[-1] <= 1_700_000_002.0
+
+
+def test_a_recorder_killed_mid_recording_leaves_a_readable_bag(
+        spawn: Callable[..., Child], listener: Watcher, tmp_path: Path,
+        ros_env: dict[str, str]) -> None:
+    bag = tmp_path / 'killed'
+    recorder = spawn('recorder', ROS2, 'bag', 'record', '-o', str(bag), 'world_model', 'command')
+    start_graph(spawn, listener,
+                ['-p', 'mode:=lockstep', '-p', 'min_subscribers:=2',
+                 '-p', 'episode_timeout:=5.0'], [], ['-p', 'stale_timeout:=5.0'])
+    # Several chunks' worth of the graph (256 KiB each), then kill -9.
+    assert wait_until(lambda: sum(f.stat().st_size for f in bag.glob('*.mcap')) > 800_000,
+                      60.0), recorder.output()
+    recorder.signal(signal.SIGKILL)
+    assert wait_until(lambda: recorder.poll() is not None, 5.0)
+    assert not (bag / 'metadata.yaml').exists()
+    reader = BagReader(bag)
+    cycles = [deserialize_message(m.data, WorldModel).cycle
+              for m in reader.messages(['/world_model'])]
+    assert reader.recovered and len(cycles) > 500
+    assert cycles == list(range(1, len(cycles) + 1))  # nothing lost before the cut
+    info = subprocess.run([ROS2, 'bag', 'info', str(bag)], capture_output=True, text=True,
+                          env=ros_env, timeout=60)
+    assert info.returncode == 0, info.stderr
+    assert 'Recovered:         yes' in info.stdout
+    assert 'Topic: /world_model | Type: soccer_interfaces/msg/WorldModel' in info.stdout
+
+
+def test_replaying_recorded_world_models_reproduces_the_commands(
+        spawn: Callable[..., Child], listener: Watcher, tmp_path: Path,
+        ros_env: dict[str, str]) -> None:
+    """Learning off, same checkpoint and seed: the replayed graph answers as it did live."""
+    agent = HierarchicalAgent(seed=4)
+    pretrain(agent, World(seed=4), list(SKILL_NAMES), 100, show=False)
+    pristine = save(agent, tmp_path / 'pretrained.npz')
+    learner_args = ['-p', 'learn_skills:=false', '-p', 'learn_selection:=false',
+                    '-p', 'seed:=5', '-p', 'checkpoint_every:=0']
+    bag = tmp_path / 'live'
+    shutil.copy(pristine, tmp_path / 'live.npz')
+    recorder = spawn('recorder', ROS2, 'bag', 'record', '-o', str(bag), 'world_model', 'command')
+    live = start_graph(spawn, listener,
+                       ['-p', 'mode:=lockstep', '-p', 'min_subscribers:=2', '-p', 'seed:=3',
+                        '-p', 'episode_timeout:=6.0'],
+                       [*learner_args, '-p', f'checkpoint:={tmp_path / "live.npz"}'],
+                       ['-p', 'stale_timeout:=5.0'])
+    assert wait_until(lambda: live['learner'].output().count('episode ') >= 4, 90.0)
+    for name in ('sim', 'worldmodel', 'learner'):
+        live[name].stop()
+    time.sleep(0.5)
+    recorder.stop()
+    recorded = [deserialize_message(m.data, Command) for m in BagReader(bag).messages(
+        ['/command'])]
+    assert len(recorded) > 150
+
+    replayed: list[Command] = []
+    listener.node.create_subscription(Command, COMMAND, replayed.append, 1000)
+    shutil.copy(pristine, tmp_path / 'replay.npz')
+    start_graph(spawn, listener, None,
+                [*learner_args, '-p', f'checkpoint:={tmp_path / "replay.npz"}'],
+                ['-p', 'stale_timeout:=5.0'])
+    play = spawn('play', ROS2, 'bag', 'play', str(bag), '--topics', '/world_model',
+                 '--delay', '1.5')
+    assert listener.spin_until(lambda: len(replayed) >= len(recorded), 120.0), play.output()
+    assert [(c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in replayed] == [
+        (c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in recorded]
+
+
+def test_the_sample_bag_reads_and_renders(tmp_path: Path) -> None:
+    reader = BagReader(SAMPLE)
+    info = reader.info()
+    counts = {t.name: t.message_count for t in info.topics}
+    assert counts['/world_model'] >= 50 and counts['/command'] >= 50
+    assert sum(1 for _ in reader.messages()) == info.message_count
+    gif = tmp_path / 'sample.gif'
+    assert render_bag([str(SAMPLE), '--out', str(gif), '--every', '5',
+                       '--png', str(tmp_path / 'last.png')]) == 0
+    with Image.open(gif) as image:
+        assert image.n_frames == -(-counts['/world_model'] // 5)
+    assert render_bag([str(tmp_path / 'none')]) == 1
+
