@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT, ROS2
-from mcap_ros2.reader import read_ros2_messages
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader as RosbagsReader
@@ -140,7 +141,9 @@ def test_our_bags_read_back_in_independent_readers(tmp_path: Path, options: dict
     assert decoded == models
     assert [deserialize_message(m.data, WorldModel) for m in BagReader(bag).messages()] == models
     if not options.get('compress_messages'):
-        ours = [m.ros_msg for m in read_ros2_messages(bag / 'run_0.mcap')]
+        with (bag / 'run_0.mcap').open('rb') as stream:
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+            ours = [decoded for *_, decoded in reader.iter_decoded_messages()]
         assert [(m.cycle, m.x, m.ball_x, len(m.opponents)) for m in ours] == [
             (m.cycle, m.x, m.ball_x, len(m.opponents)) for m in models]
 

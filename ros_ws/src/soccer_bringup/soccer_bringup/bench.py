@@ -77,6 +77,12 @@ class GraphProbe:
         return len(self.arrivals[WORLD_MODEL])
 
 
+def spread_ms(values: np.ndarray) -> str:
+    """Median, 99th percentile and maximum of times in milliseconds, as one phrase."""
+    p50, p99 = np.percentile(values, [50, 99])
+    return f'p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {values.max():.3f} ms'
+
+
 def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphProbe:
     """Run the graph for ``seconds`` after its first world model; the probe with what it saw."""
     with cli_node() as cli:
@@ -112,9 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     latency = realtime.latencies_ms()
     print(f'realtime: {rates}')
     if latency.size:
-        p50, p99 = np.percentile(latency, [50, 99])
-        print(f'realtime: learner answer latency p50 {p50:.2f} ms, p99 {p99:.2f} ms, '
-              f'max {latency.max():.2f} ms over {latency.size} world states')
+        print(f'realtime: learner answer latency {spread_ms(latency)} '
+              f'over {latency.size} world states')
     return 0
 
 

@@ -22,6 +22,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from soccer_bringup.bag.player import Player
 from soccer_bringup.bag.reader import BagReader
 from soccer_bringup.bag.writer import BagWriter
+from soccer_bringup.bench import spread_ms
 from soccer_bringup.cli.api.ament import apply_graph_defaults
 from soccer_bringup.cli.api.graph import cli_node
 from soccer_bringup.processes import Child
@@ -101,9 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'record: lossless up to {best} msg/s live')
         for hz, count in ((10.0, 50), (1000.0, 2000)):
             late = replay_lateness(hz, count, Path(tmp))
-            p50, p99 = np.percentile(late, [50, 99])
-            print(f'play: {hz:g} Hz bag, lateness p50 {p50:.3f} ms, p99 {p99:.3f} ms, '
-                  f'max {late.max():.3f} ms over {count} messages')
+            print(f'play: {hz:g} Hz bag, lateness {spread_ms(late)} over {count} messages')
     return 0
 
 

@@ -25,7 +25,8 @@ from soccer_bringup.bag.metadata import BagInfo, TopicInfo, qos_dict, qos_text
 
 CHUNK_COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
 CHUNK_SIZE = 256 * 1024
-"""Bytes per chunk: about 20 s of the graph's topics, the most a killed recording loses."""
+"""Bytes at most per chunk; the recorder also closes the open chunk every second (``flush``),
+so a killed recording loses at most the last second."""
 LIBRARY = 'soccer_bringup rosbag2 writer'
 
 
@@ -85,8 +86,11 @@ class BagWriter:
         info.message_count += 1
 
     def flush(self) -> None:
-        """Push finished chunks to the operating system."""
-        self._stream.flush()
+        """Close the open chunk and push everything to the operating system.
+
+        A recording killed after this is readable up to here.
+        """
+        self._mcap.flush()
 
     def close(self) -> Path:
         """Finish the MCAP file (summary, ``rosbag2`` record) and write metadata.yaml."""

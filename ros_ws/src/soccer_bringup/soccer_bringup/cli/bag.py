@@ -20,7 +20,7 @@ from soccer_bringup.cli.api.graph import CliNode, cli_node
 DISCOVERY_PERIOD = 0.25
 """Seconds between looks at the graph for new topics."""
 FLUSH_PERIOD = 1.0
-"""Seconds between pushes of finished chunks to disk."""
+"""Seconds between closing the open chunk and pushing it to disk (the most a kill loses)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
