@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>soccer_interfaces</exec_depend>
   <exec_depend>worldmodel_node</exec_depend>
   <exec_depend>sim_node</exec_depend>

@@ -10,7 +10,7 @@ setup(
     packages=find_packages(exclude=['test']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
-        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE, ['package.xml', 'PROTOCOL.md']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
@@ -20,6 +20,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'robot_bridge = robot_bridge.node:main',
+            'robot_emulator = robot_bridge.emulator:main',
         ],
     },
 )

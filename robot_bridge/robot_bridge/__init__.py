@@ -1,4 +1,5 @@
 """The real-robot side of the graph: the UDP wire protocol, the bridge node, a robot emulator.
 
-Its code comes with the robot-bridge issue.
+``protocol`` is the datagram format (PROTOCOL.md), ``link`` the bridge's UDP end with its
+counters, ``node`` the ROS node, ``emulator`` a stand-in robot on loopback.
 """

@@ -30,9 +30,8 @@ from worldmodel_node.processing import (
     Rejected,
     WorldModelProcessor,
 )
-from worldmodel_node.topics import STREAM_QOS, WORLD_MODEL, WORLD_STATE
+from worldmodel_node.topics import DIAGNOSTICS, STREAM_QOS, WORLD_MODEL, WORLD_STATE
 
-DIAGNOSTICS = '/diagnostics'
 STALE_POLL = 0.02
 """Seconds between checks for a silent input (bounds how late the stale state can be)."""
 

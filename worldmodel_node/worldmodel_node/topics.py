@@ -1,6 +1,7 @@
 """Topic names and QoS profiles of the graph, said once for every node and tool.
 
-Topics are relative, so namespaces and remapping work; only ``/clock`` is absolute.
+Topics are relative, so namespaces and remapping work; only ``/clock`` and ``/diagnostics``
+are absolute.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ CMD_VEL = 'cmd_vel'
 LEARNER_STATUS = 'learner_status'
 LEARNER_EPISODES = 'learner_episodes'
 CLOCK = '/clock'
+DIAGNOSTICS = '/diagnostics'
 
 # 10 Hz streams: reliable, so lockstep runs and recordings lose nothing, with a short queue so
 # a slow subscriber gets recent cycles rather than an old backlog.
