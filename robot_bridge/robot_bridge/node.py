@@ -1,12 +1,12 @@
 """``robot_bridge``: a real robot (or the emulator) in the graph, over UDP.
 
 Publishes the robot's world models on ``world_model`` (source ``robot/<robot_name>``) exactly
-like sim_node publishes the simulator's, forwards ``command`` messages answering this source to
-the robot, and reports the link on ``/diagnostics`` (packets per second, loss, latency, drops by
-reason). Watchdogs: when no command came for ``command_timeout`` seconds the robot gets stop
-commands, ten per second; when no world model came for ``link_timeout`` seconds the link is
-reported stale, and nothing old is ever republished (worldmodel_node then marks the world state
-stale and the learner stops).
+like sim_node publishes the simulator's, forwards ``command`` messages answering this source
+(and those naming no source, as generic tools send them) to the robot, and reports the link on
+``/diagnostics`` (packets per second, loss, latency, drops by reason). Watchdogs: when no
+command came for ``command_timeout`` seconds the robot gets stop commands, ten per second; when
+no world model came for ``link_timeout`` seconds the link is reported stale, and nothing old is
+ever republished (worldmodel_node then marks the world state stale and the learner stops).
 
 Datagrams are received on a thread of their own, so a world model reaches ROS as soon as it
 arrives.
@@ -96,7 +96,7 @@ class RobotBridge(Node):
                 self._pub.publish(world_model_to_msg(model, self._frame_id))
 
     def _on_command(self, msg: Command) -> None:
-        if msg.source != self.source:
+        if msg.source and msg.source != self.source:
             self.foreign_commands += 1  # it answers another source's world state
             return
         self._last_command = time.monotonic()
