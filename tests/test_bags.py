@@ -182,3 +182,13 @@ def test_bag_info_command(tmp_path: Path) -> None:
     wrong = subprocess.run([ROS2, 'bag', 'play', str(FIXTURES / 'wrong_rmw_test')],
                            capture_output=True, text=True, timeout=60)
     assert wrong.returncode == 1 and "serialization format 'wrong_format'" in wrong.stderr
+
+
+def test_the_files_of_a_split_bag_are_read_in_split_order(tmp_path: Path) -> None:
+    models = world_models(12)
+    for i in (10, 2, 1, 0):  # name_0, name_1, name_2, name_10: not in text order
+        write_bag(tmp_path / f'part{i}', [models[i]])
+        (tmp_path / f'part{i}' / f'part{i}_0.mcap').rename(tmp_path / f'run_{i}.mcap')
+    cycles = [deserialize_message(m.data, WorldModel).cycle
+              for m in BagReader(tmp_path).messages()]
+    assert cycles == [models[i].cycle for i in (0, 1, 2, 10)]

@@ -119,7 +119,8 @@ def test_the_graph_description() -> None:
     assert '-p' in sim.command('ros2') and 'seed:=7' in sim.command('ros2')
 
 
-@pytest.mark.parametrize('value', ['', 'true', '10', '1.5', 'bags/run', "it's", 'a: b', '~'])
+@pytest.mark.parametrize('value', ['', 'true', '10', '1.5', 'bags/run', "it's", 'a: b', '~',
+                                   '1e5', 'inf', '.nan'])
 def test_string_parameters_read_back_as_strings(value: str) -> None:
     assert yaml.safe_load(format_value(value)) == value
 
@@ -200,3 +201,14 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
     models = cycles['/world_model']
     assert models == list(range(1, len(models) + 1)) and len(models) >= 100
     assert set(cycles['/command']) >= set(models[:-1])
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_no_child_outlives_a_killed_launcher(spawn: Callable[..., Child]) -> None:
+    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep')
+    assert wait_until(lambda: 'soccer: running' in launcher.output(), 60.0), launcher.output()
+    children = _children(launcher.process.pid)
+    assert len(children) == 3
+    os.kill(launcher.process.pid, signal.SIGKILL)  # not its group: the launcher alone
+    assert wait_until(lambda: not any(_alive(pid) for pid in children.values()), 15.0)

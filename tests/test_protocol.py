@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import socket
 import struct
+import time
 import zlib
 from collections import Counter
 
@@ -33,7 +34,8 @@ finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 opponents = st.builds(Opponent, id=st.integers(0, 255), role=st.sampled_from(OpponentRole),
                       x=finite, y=finite, theta=finite, vx=finite, vy=finite)
 models = st.builds(
-    WorldModel, stamp=finite, cycle=st.integers(0, 2**64 - 1), episode=st.integers(0, 2**32 - 1),
+    WorldModel, stamp=st.floats(0.0, 2.0**31, exclude_max=True),
+    cycle=st.integers(0, 2**64 - 1), episode=st.integers(0, 2**32 - 1),
     last_episode_end=st.sampled_from(EpisodeEnd), x=finite, y=finite, theta=finite, v=finite,
     omega=finite, stalled=st.booleans(), ball_in_fingers=st.booleans(), kick_ready=st.booleans(),
     ball_visible=st.booleans(), ball_x=finite, ball_y=finite, ball_vx=finite, ball_vy=finite,
@@ -97,11 +99,14 @@ def test_each_kind_of_bad_datagram_is_refused_with_its_reason() -> None:
     cases['non_finite'] = _reframe(good, bytes(nan))
     bad_end = bytearray(payload)
     bad_end[20] = 9
-    cases['bad_value'] = _reframe(good, bytes(bad_end))
+    cases['bad_value_end'] = _reframe(good, bytes(bad_end))
+    future = bytearray(payload)
+    struct.pack_into('<d', future, 0, 2.0**31)  # a stamp no ROS time can carry
+    cases['bad_value'] = _reframe(good, bytes(future))
     for reason, data in cases.items():
         with pytest.raises(ProtocolError) as caught:
             decode(data, KIND_WORLD_MODEL)
-        assert caught.value.reason == reason, (reason, caught.value)
+        assert caught.value.reason == reason.removesuffix('_end'), (reason, caught.value)
     with pytest.raises(ProtocolError, match='kind'):  # a command where a model is expected
         decode(encode_command(RobotCommand(1, 0.0, 0.0, False), 1), KIND_WORLD_MODEL)
 
@@ -189,3 +194,24 @@ def test_the_link_drops_strangers_and_counts_every_reason() -> None:
         link.close()
         robot.close()
         stranger.close()
+
+
+def test_a_restarted_robot_is_heard_again_after_a_silence() -> None:
+    robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    robot.bind(('127.0.0.1', 0))
+    link = RobotLink(robot.getsockname(), ('127.0.0.1', 0), restart_after=0.2)
+    try:
+        target = ('127.0.0.1', link.port)
+
+        def send_and_take(cycle: int, sequence: int) -> list[int]:
+            robot.sendto(encode_world_model(WorldModel(cycle=cycle), sequence), target)
+            return [m.cycle for m in link.receive(0.5)]
+
+        assert send_and_take(1, 5000) == [1]
+        assert send_and_take(2, 1) == []  # looks like an old datagram: dropped
+        time.sleep(0.3)  # the robot was away (restarting) longer than restart_after
+        assert send_and_take(3, 1) == [3]
+        assert send_and_take(4, 2) == [4]
+    finally:
+        link.close()
+        robot.close()

@@ -2,14 +2,16 @@
 
 Only datagrams from the configured robot address and port are looked at; every other datagram,
 and every one that ``protocol.decode`` or the sequence check refuses, is dropped and counted by
-reason. The link also keeps what the diagnostics report: packets per second, datagrams lost
-(gaps in the sequence), and the one-way latency from the robot's send time (meaningful when
-the two clocks agree, as on one machine or with NTP/PTP).
+reason. ``receive`` (one thread) and ``send`` (another) may run at the same time. The link also
+keeps what the diagnostics report: packets per second, datagrams lost (gaps in the sequence),
+and the one-way latency from the robot's send time (meaningful when the two clocks agree, as on
+one machine or with NTP/PTP).
 """
 
 from __future__ import annotations
 
 import socket
+import threading
 import time
 from collections import Counter, deque
 from collections.abc import Callable
@@ -51,8 +53,11 @@ class RobotLink:
     """A UDP socket bound locally, talking to one robot."""
 
     def __init__(self, robot: tuple[str, int], local: tuple[str, int],
-                 clock: Callable[[], int] = time.time_ns) -> None:
+                 clock: Callable[[], int] = time.time_ns, restart_after: float = 0.5) -> None:
         self.robot = resolve(*robot)
+        self.restart_after = restart_after
+        """Seconds without an accepted world model after which the robot may have restarted:
+        its sequence numbers are then taken from wherever they start again."""
         self.clock = clock
         self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.socket.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
@@ -69,6 +74,8 @@ class RobotLink:
         self._arrivals: deque[float] = deque()
         self._latencies: deque[float] = deque(maxlen=200)
         self._cycle_arrivals: dict[int, float] = {}
+        self._lock = threading.Lock()
+        """Guards the cycle arrivals: the receiving thread adds, the sending one takes."""
         self.answer_latencies: deque[float] = deque(maxlen=1000)
         """Seconds from a world model's arrival to the command answering its cycle."""
 
@@ -88,6 +95,8 @@ class RobotLink:
         except ProtocolError as exc:
             self.drops[exc.reason] += 1
             return None
+        if self.silent_for() > self.restart_after:
+            self.sequence.reset()  # a restarted robot counts from 1 again
         if not self.sequence.accept(datagram.sequence):
             self.drops['sequence'] += 1
             return None
@@ -95,9 +104,10 @@ class RobotLink:
         self.accepted += 1
         self.last_accepted = now
         self._arrivals.append(now)
-        self._cycle_arrivals[datagram.content.cycle] = now
-        if len(self._cycle_arrivals) > ANSWER_WINDOW:
-            del self._cycle_arrivals[next(iter(self._cycle_arrivals))]
+        with self._lock:
+            self._cycle_arrivals[datagram.content.cycle] = now
+            if len(self._cycle_arrivals) > ANSWER_WINDOW:
+                del self._cycle_arrivals[next(iter(self._cycle_arrivals))]
         if datagram.sent_ns:
             self._latencies.append((self.clock() - datagram.sent_ns) / 1e6)
         return datagram.content
@@ -122,7 +132,8 @@ class RobotLink:
 
     def send(self, command: RobotCommand) -> None:
         """Send one command datagram to the robot (noting how long its cycle waited)."""
-        arrived = self._cycle_arrivals.pop(command.cycle, None)
+        with self._lock:
+            arrived = self._cycle_arrivals.pop(command.cycle, None)
         if arrived is not None and not command.safety_stop:
             self.answer_latencies.append(time.monotonic() - arrived)
         self._out_sequence = (self._out_sequence + 1) & 0xFFFFFFFF

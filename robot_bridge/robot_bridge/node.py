@@ -15,6 +15,7 @@ arrives.
 from __future__ import annotations
 
 import contextlib
+import math
 import sys
 import threading
 import time
@@ -65,11 +66,14 @@ class RobotBridge(Node):
                          low=0.1, high=60.0)
         self.source = f'robot/{name}'
         try:
-            self.link = RobotLink((address, port), (local_address, local_port))
+            self.link = RobotLink((address, port), (local_address, local_port),
+                                  restart_after=self._link_timeout)
         except (OSError, ValueError) as exc:
             raise SystemExit(f'robot_bridge: cannot open the link to {address}:{port} '
                              f'from {local_address}:{local_port}: {exc}') from exc
         self.foreign_commands = 0
+        self.bad_commands = 0
+        self.reader_errors = 0
         self.stop_commands = 0
         self._last_cycle = 0
         self._last_command = time.monotonic()
@@ -90,16 +94,28 @@ class RobotBridge(Node):
     def _receive(self) -> None:
         """Reader thread: publish each accepted world model as it arrives."""
         while self._running:
-            for model in self.link.receive(0.1):
-                model.source = self.source
-                self._last_cycle = model.cycle
-                self._pub.publish(world_model_to_msg(model, self._frame_id))
+            try:
+                for model in self.link.receive(0.1):
+                    model.source = self.source
+                    self._last_cycle = model.cycle
+                    self._pub.publish(world_model_to_msg(model, self._frame_id))
+            except Exception as exc:  # the reader must outlive any one datagram
+                if not self._running:
+                    return
+                self.reader_errors += 1
+                self.get_logger().error(f'dropped a world model that could not be published: '
+                                        f'{type(exc).__name__}: {exc}',
+                                        throttle_duration_sec=2.0)
 
     def _on_command(self, msg: Command) -> None:
         if msg.source and msg.source != self.source:
             self.foreign_commands += 1  # it answers another source's world state
             return
         self._last_command = time.monotonic()
+        if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
+            self.bad_commands += 1  # never forward NaN; stop instead, as sim_node does
+            self.link.send(RobotCommand(msg.cycle, 0.0, 0.0, False, safety_stop=True))
+            return
         self.link.send(RobotCommand(msg.cycle, msg.v, msg.omega, msg.kick, msg.safety_stop))
 
     def _watchdog(self) -> None:
@@ -136,6 +152,7 @@ class RobotBridge(Node):
                   ('answer_ms_p50', f'{answer50:.3f}'), ('answer_ms_p99', f'{answer99:.3f}'),
                   ('commands_sent', link.commands_sent), ('stop_commands', self.stop_commands),
                   ('foreign_commands', self.foreign_commands),
+                  ('bad_commands', self.bad_commands), ('reader_errors', self.reader_errors),
                   *((f'dropped_{reason}', link.drops[reason]) for reason in REASONS)]
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values]
         array = DiagnosticArray(status=[status])

@@ -27,6 +27,8 @@ KIND_WORLD_MODEL = 1
 KIND_COMMAND = 2
 MAX_OPPONENTS = 4
 """Opponent slots in a world-model datagram (the count says how many are used)."""
+MAX_STAMP = float(2**31)
+"""Stamps are seconds in [0, 2^31): what a ROS time (int32 seconds) can carry."""
 
 HEADER = struct.Struct('<4sBBHIIQ')
 """magic, version, kind, reserved (0), sequence, payload length, send time (ns)."""
@@ -124,6 +126,8 @@ def _decode_model(payload: bytes) -> WorldModel:
      goals_against) = _MODEL_HEAD.unpack_from(payload)
     body = _MODEL_BODY.unpack_from(payload, _MODEL_HEAD.size)
     _finite((stamp, *body), 'world model')
+    if not 0.0 <= stamp < MAX_STAMP:
+        raise ProtocolError('bad_value', f'stamp {stamp} s is outside 0 to 2^31 s')
     if end not in EpisodeEnd._value2member_map_:
         raise ProtocolError('bad_value', f'last episode end {end} is not an END_* value')
     if flags & ~0x0F or reserved:

@@ -28,7 +28,7 @@ from sim_node.config import CYCLE_DT
 from sim_node.world import World
 from soccer_bringup.cli.api.graph import cli_node
 from soccer_bringup.graph import GraphOptions
-from soccer_bringup.launcher import Launcher, exit_reason
+from soccer_bringup.launcher import Launcher, exit_reason, stop_uninterrupted
 from soccer_interfaces.msg import EpisodeSummary as EpisodeSummaryMsg
 from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
           f'{args.episodes} episodes (node logs in {log_path}); Ctrl-C stops it', flush=True)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     run = _Run(sys.stdout)
-    culprit = None
+    culprit, failed_to_start = None, False
     start = time.monotonic()
     with log_path.open('w') as log, cli_node() as graph:
         launcher = Launcher(options, out=log, colour=False)
@@ -124,16 +124,19 @@ def main(argv: list[str] | None = None) -> int:
             culprit = launcher.failed()
         except KeyboardInterrupt:
             print('demo: interrupted', flush=True)
-        except RuntimeError as exc:
+        except (RuntimeError, OSError) as exc:
             print(f'demo: FAILED: {exc}', file=sys.stderr, flush=True)
+            failed_to_start = True
         finally:
-            stopped = launcher.stop()
+            stopped = stop_uninterrupted(launcher)
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
     wall = time.monotonic() - start
     if culprit is not None:
         print(f'demo: FAILED: {culprit.name} stopped by itself '
               f'({exit_reason(stopped[culprit.name])}); its log is in {log_path}',
               file=sys.stderr)
+        return 1
+    if failed_to_start:
         return 1
     if not run.episodes:
         print(f'demo: FAILED: no episode finished; see {log_path}', file=sys.stderr)

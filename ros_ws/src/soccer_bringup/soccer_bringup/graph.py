@@ -12,8 +12,6 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-import yaml
-
 from sim_node.config import KICKERS
 from sim_node.scenarios import SCENARIOS
 
@@ -121,21 +119,13 @@ def option_text(value: Value) -> str:
 def format_value(value: Value) -> str:
     """A parameter value as ``-p name:=value`` text, which rcl reads as YAML.
 
-    Strings that YAML would read as something else (empty, 'true', '10') are quoted.
+    Strings are always single-quoted, so none is read as something else ('', 'true', '1e5').
     """
     if isinstance(value, bool):
         return 'true' if value else 'false'
-    if isinstance(value, str) and not _reads_back(value):
+    if isinstance(value, str):
         return "'" + value.replace("'", "''") + "'"
     return str(value)
-
-
-def _reads_back(text: str) -> bool:
-    """Whether YAML reads ``text`` unquoted as this very string."""
-    try:
-        return yaml.safe_load(text) == text
-    except yaml.YAMLError:
-        return False
 
 
 def describe(options: GraphOptions) -> list[NodeSpec]:

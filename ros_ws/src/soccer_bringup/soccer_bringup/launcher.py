@@ -151,6 +151,21 @@ def _stop_on_sigterm() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+def stop_uninterrupted(launcher: Launcher) -> dict[str, int]:
+    """Stop the launcher's children with Ctrl-C and SIGTERM held off until they are down.
+
+    A second Ctrl-C must not break into the stopping and leave a child behind; the stopping
+    itself ends in SIGKILL, so it cannot hang.
+    """
+    previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT,
+                                                                     signal.SIGTERM)}
+    try:
+        return launcher.stop()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
 def report(stopped: dict[str, int], culprit: Child | None, out: TextIO) -> int:
     """Say how the graph ended; the launcher's exit code (1 when a child failed)."""
     if culprit is not None:
@@ -173,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     _stop_on_sigterm()
     launcher = Launcher(options)
-    culprit = None
+    culprit, failure = None, None
     try:
         launcher.start()
         print(f'soccer: running {", ".join(c.name for c in launcher.children)}; Ctrl-C stops',
@@ -182,13 +197,15 @@ def main(argv: list[str] | None = None) -> int:
         culprit = launcher.failed()
     except KeyboardInterrupt:
         pass
-    except RuntimeError as exc:
-        print(f'soccer: {exc}', file=sys.stderr, flush=True)
-        launcher.stop()
-        return 1
+    except (RuntimeError, OSError) as exc:
+        failure = exc
     finally:
+        stopped = stop_uninterrupted(launcher)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    return report(launcher.stop(), culprit, sys.stderr)
+    if failure is not None:
+        print(f'soccer: {failure}; stopped what had started', file=sys.stderr, flush=True)
+        return 1
+    return report(stopped, culprit, sys.stderr)
 
 
 if __name__ == '__main__':

@@ -1,12 +1,14 @@
 """Child processes of a launcher, demo or test, always stopped in the end.
 
 Each starts in its own process group, its output copied with its name as a prefix, and is
-stopped with SIGINT, then SIGTERM, then SIGKILL.
+stopped with SIGINT, then SIGTERM, then SIGKILL. On Linux each child also gets SIGTERM when the
+process that started it dies (even by SIGKILL), so no child outlives its launcher.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import signal
 import subprocess
@@ -16,6 +18,15 @@ from collections.abc import Sequence
 from typing import TextIO
 
 _COLOURS = ('36', '33', '35', '32', '34', '31')
+_PR_SET_PDEATHSIG = 1
+_PRCTL = ctypes.CDLL(None).prctl if sys.platform.startswith('linux') else None
+"""Resolved here, in the parent, so that the forked child only calls into C before exec."""
+
+
+def _terminate_with_parent() -> None:
+    """In the child before exec: ask Linux for SIGTERM when the parent dies (else nothing)."""
+    if _PRCTL is not None:
+        _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
 
 class Child:
@@ -35,7 +46,8 @@ class Child:
         self._lock = threading.Lock()
         self.process = subprocess.Popen(
             self.cmd, env=env, cwd=cwd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, text=True, bufsize=1, start_new_session=True)
+            stderr=subprocess.STDOUT, text=True, bufsize=1, start_new_session=True,
+            preexec_fn=_terminate_with_parent)  # noqa: PLW1509 - one C call, no locks
         self._reader = threading.Thread(target=self._copy_output, daemon=True)
         self._reader.start()
 

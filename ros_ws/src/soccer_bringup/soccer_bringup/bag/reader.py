@@ -25,7 +25,8 @@ from zstandard import ZstdError
 
 from soccer_bringup.bag.metadata import BagInfo, MetadataError, TopicInfo, parse_metadata
 
-SCHEMA_ENCODINGS = ('ros2msg', 'ros2idl')
+SCHEMA_ENCODINGS = ('ros2msg', 'ros2idl', '')
+"""'' is what rosbag2 writes when it found no definition for a type (the CDR still plays)."""
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 """The first (and last) eight bytes of every MCAP file."""
 
@@ -72,7 +73,7 @@ class BagReader:
         else:
             self.metadata = None
             self.files = ([self.path] if self.path.is_file()
-                          else sorted(self.path.glob('*.mcap')))
+                          else sorted(self.path.glob('*.mcap'), key=_split_index))
             if not self.files:
                 raise BagError(f'{self.path}: no metadata.yaml and no .mcap file')
         self._decompressor = None
@@ -129,22 +130,25 @@ class BagReader:
             stream.seek(0)
             try:
                 summary = make_reader(stream).get_summary()
-            except (McapError, EOFError, ValueError, struct.error):
+            except (McapError, EOFError, ValueError, OSError, struct.error):
                 summary = None  # no footer: the file was cut off
             stream.seek(0)
             if summary is not None:
                 try:
                     records = make_reader(stream).iter_messages(log_time_order=True)
                     yield from self._decode(file, records, wanted)
-                except (McapError, EOFError, struct.error) as exc:
-                    raise BagError(f'{file}: {exc}') from None
+                except (McapError, EOFError, ValueError, OSError, struct.error,
+                        ZstdError) as exc:
+                    if isinstance(exc, BagError):
+                        raise
+                    raise BagError(f'{file}: damaged: {exc}') from None
                 return
             try:  # no summary: stream the records from the start
                 records = NonSeekingReader(stream).iter_messages(log_time_order=False)
                 yield from self._decode(file, records, wanted)
             except BagError:
                 raise
-            except (McapError, EOFError, ValueError, struct.error, ZstdError):
+            except (McapError, EOFError, ValueError, OSError, struct.error, ZstdError):
                 self.recovered = True  # the cut: everything before it has been read
 
     def _decode(self, file: Path, records: Iterator[tuple[Schema | None, Channel, Message]],
@@ -185,3 +189,9 @@ class BagReader:
     def size(self) -> int:
         """Bytes of the bag's storage files (what the real tool calls the bag size)."""
         return sum(f.stat().st_size for f in self.files)
+
+
+def _split_index(path: Path) -> tuple[str, int]:
+    """Sort key of a bag's files: ``name_2.mcap`` before ``name_10.mcap``."""
+    stem, _, index = path.stem.rpartition('_')
+    return (stem, int(index)) if index.isdigit() else (path.stem, -1)

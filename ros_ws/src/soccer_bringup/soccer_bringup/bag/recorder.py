@@ -15,9 +15,10 @@ from collections.abc import Callable, Iterable
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
 
+from soccer_bringup.bag.definitions import UnknownTypeError, message_definition, type_hash
 from soccer_bringup.bag.writer import BagWriter
 from soccer_bringup.cli.api.graph import CliNode, absolute_name
-from soccer_bringup.cli.api.message import import_type
+from soccer_bringup.cli.api.message import MessageError, import_type
 
 QUEUE_DEPTH = 1000
 """Messages a subscription holds before the recorder takes them (no loss below ~10 kHz)."""
@@ -34,6 +35,8 @@ class Recorder:
         self.wanted = None if topics is None else {absolute_name(t) for t in topics}
         self.subscribed: dict[str, str] = {}
         """Topic -> type of every subscription made."""
+        self.refused: dict[str, str] = {}
+        """Topic -> why it is not recorded (its type is not installed, has no definition)."""
         self._channels: dict[str, int] = {}
         self._subscriptions: list[tuple[Subscription, Callable[[bytes, dict], None]]] = []
 
@@ -43,19 +46,31 @@ class Recorder:
         hidden = any(part.startswith('_') for part in topic.split('/'))
         return not hidden and topic not in UNRECORDED
 
-    def discover(self) -> list[str]:
-        """Subscribe every wanted topic whose type is now known; the newly subscribed ones."""
-        new = []
+    def discover(self) -> tuple[list[str], list[str]]:
+        """Subscribe every wanted topic whose type is now known.
+
+        Returns the newly subscribed topics and the newly refused ones (see ``refused``).
+        """
+        new, refused = [], []
         for topic, types in self.cli.node.get_topic_names_and_types():
-            if topic in self.subscribed or not types or not self._wants(topic):
+            if (topic in self.subscribed or topic in self.refused or not types
+                    or not self._wants(topic)):
                 continue
             type_name = types[0]
+            try:
+                kind = import_type(type_name)
+                message_definition(type_name)
+                type_hash(type_name)
+            except (MessageError, UnknownTypeError) as exc:
+                self.refused[topic] = str(exc)
+                refused.append(topic)
+                continue
             record = self._callback(topic, type_name)
             self._subscriptions.append((self.cli.node.create_subscription(
-                import_type(type_name), topic, record, self._qos(topic), raw=True), record))
+                kind, topic, record, self._qos(topic), raw=True), record))
             self.subscribed[topic] = type_name
             new.append(topic)
-        return new
+        return new, refused
 
     def drain(self) -> int:
         """Take every message already waiting on every subscription; how many.

@@ -9,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-from soccer_bringup.bag.definitions import UnknownTypeError
 from soccer_bringup.bag.player import Player
 from soccer_bringup.bag.reader import BagError, BagReader
 from soccer_bringup.bag.recorder import Recorder
@@ -115,21 +114,13 @@ def _record(args: argparse.Namespace) -> int:
     except (FileExistsError, OSError) as exc:
         print(f'[ERROR] [ros2bag]: {exc}', file=sys.stderr)
         return 1
-    _stop_on_signals()
-    with cli_node() as cli:
-        recorder = Recorder(cli, writer, None if args.all else args.topics)
-        try:
-            _spin(cli, recorder, writer)
-        except KeyboardInterrupt:
-            pass
-        except UnknownTypeError as exc:
-            print(f'[ERROR] [rosbag2_recorder]: {exc}', file=sys.stderr)
-            writer.close()
-            return 1
-        finally:
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-    writer.close()
+    stop = _StopRequest()
+    try:
+        with cli_node() as cli:
+            _spin(cli, Recorder(cli, writer, None if args.all else args.topics), writer, stop)
+    finally:
+        writer.close()
+        stop.restore()
     print(f'[INFO] [rosbag2_recorder]: Recording stopped; {writer.info.message_count} messages '
           f'in {output}', flush=True)
     return 0
@@ -148,14 +139,39 @@ def _stop_on_signals() -> None:
     signal.signal(signal.SIGTERM, _interrupt)
 
 
-def _spin(cli: CliNode, recorder: Recorder, writer: BagWriter) -> None:
+class _StopRequest:
+    """SIGINT and SIGTERM ask the recording loop to stop between two of its steps.
+
+    Raising from the handler could interrupt the writer half-way through a chunk; a flag
+    cannot. It also works in a script's background, where SIGINT comes ignored.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._request)
+
+    def _request(self, signum: int, frame: object) -> None:
+        self.requested = True
+
+    @staticmethod
+    def restore() -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _spin(cli: CliNode, recorder: Recorder, writer: BagWriter, stop: _StopRequest) -> None:
     print('[INFO] [rosbag2_recorder]: Listening for topics...', flush=True)
     next_discovery = next_flush = 0.0
-    while True:
+    while not stop.requested:
         now = time.monotonic()
         if now >= next_discovery:
-            for topic in recorder.discover():
+            subscribed, refused = recorder.discover()
+            for topic in subscribed:
                 print(f"[INFO] [rosbag2_recorder]: Subscribed to topic '{topic}'", flush=True)
+            for topic in refused:
+                print(f"[WARN] [rosbag2_recorder]: not recording '{topic}': "
+                      f'{recorder.refused[topic]}', file=sys.stderr, flush=True)
             next_discovery = now + DISCOVERY_PERIOD
         if now >= next_flush:
             writer.flush()
