@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from learner_node.stats import smoothed
 from worldmodel_node.atomic import atomic_path
 
 DEFAULT_WINDOW = 10
@@ -20,11 +21,7 @@ DEFAULT_WINDOW = 10
 
 def moving_mean(values: Sequence[float], window: int) -> np.ndarray:
     """The mean of each value with up to ``window - 1`` values before it."""
-    data = np.asarray(values, dtype=float)
-    sums = np.cumsum(np.insert(data, 0, 0.0))
-    idx = np.arange(1, len(data) + 1)
-    start = np.maximum(0, idx - window)
-    return (sums[idx] - sums[start]) / (idx - start)
+    return smoothed(np.asarray(values, dtype=float), window)[0]
 
 
 def learning_curve(episodes: Sequence[int], returns: Sequence[float], path: str | Path,
