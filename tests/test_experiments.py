@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from learner_node.experiments import VARIANTS, handcoded_episode, run_experiment
+from learner_node.experiments import VARIANTS, Task, handcoded_episode, pretrained, run_experiment
+from learner_node.hierarchy import AgentConfig
 from learner_node.stats import band, greater_paired, greater_welch, mean_interval, smoothed
 from learner_node.trainer import CSV_FIELDS
 from sim_node.world import World
@@ -77,3 +78,10 @@ def test_smoke_runs_write_their_outputs(name: str, tmp_path: Path) -> None:
     again = run_experiment(name, seeds=2, episodes=4, workers=1, out=tmp_path / 'again',
                            pretrain_executions=10)
     assert again['claims'] == summary['claims']
+
+
+def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:
+    agent = pretrained(Task('fig1', 'selection_only', 0, 1, 20), AgentConfig(learn_skills=False))
+    assert all(np.count_nonzero(r.learner.weights) for r in agent.skills.values())
+    assert not any(r.learner.learning for r in agent.skills.values())
+    assert agent.selector.learning

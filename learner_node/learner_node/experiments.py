@@ -84,16 +84,21 @@ def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> Episod
                           score[1] - start[1], use)
 
 
-def _pretrained(task: Task, config: AgentConfig) -> HierarchicalAgent:
-    agent = HierarchicalAgent(config, seed=task.seed)
+def pretrained(task: Task, config: AgentConfig) -> HierarchicalAgent:
+    """An agent whose skills were pre-trained alone, then switched to ``config`` for the game.
+
+    Pre-training always learns, whatever ``config.learn_skills`` says for the game after it.
+    """
+    agent = HierarchicalAgent(replace(config, learn_skills=True), seed=task.seed)
     pretrain(agent, World(seed=task.seed), list(SKILL_NAMES), task.pretrain, show=False)
+    agent.config.learn_skills = config.learn_skills
     agent.apply_switches()
     return agent
 
 
 def _learner_run(config: AgentConfig) -> Callable[[Task], list[EpisodeSummary]]:
     def run(task: Task) -> list[EpisodeSummary]:
-        agent = _pretrained(task, config)
+        agent = pretrained(task, config)
         return train(agent, World(seed=task.seed + GAME_SEED_OFFSET), 'goalkeeper',
                      task.episodes)
     return run
