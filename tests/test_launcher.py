@@ -157,12 +157,17 @@ def _alive(pid: int) -> bool:
     return status.exists() and 'zombie' not in status.read_text()
 
 
+def _running_launcher(spawn: Callable[..., Child]) -> tuple[Child, dict[str, int]]:
+    """A lockstep launcher once it runs its graph, and its children (name -> pid)."""
+    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep')
+    assert wait_until(lambda: 'soccer: running' in launcher.output(), 60.0), launcher.output()
+    return launcher, _children(launcher.process.pid)
+
+
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_a_dying_child_stops_the_graph_and_is_named(spawn: Callable[..., Child]) -> None:
-    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep')
-    assert wait_until(lambda: 'soccer: running' in launcher.output(), 60.0), launcher.output()
-    children = _children(launcher.process.pid)
+    launcher, children = _running_launcher(spawn)
     assert set(children) == {'learner_node', 'worldmodel_node', 'sim_node'}
     os.kill(children['worldmodel_node'], signal.SIGKILL)
     assert wait_until(lambda: launcher.poll() is not None, 30.0), launcher.output()[-2000:]
@@ -206,9 +211,7 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_no_child_outlives_a_killed_launcher(spawn: Callable[..., Child]) -> None:
-    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep')
-    assert wait_until(lambda: 'soccer: running' in launcher.output(), 60.0), launcher.output()
-    children = _children(launcher.process.pid)
+    launcher, children = _running_launcher(spawn)
     assert len(children) == 3
     os.kill(launcher.process.pid, signal.SIGKILL)  # not its group: the launcher alone
     assert wait_until(lambda: not any(_alive(pid) for pid in children.values()), 15.0)

@@ -32,8 +32,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from learner_node.driver import EpisodeSummary
-from learner_node.hierarchy import GOAL_REWARD, AgentConfig, HierarchicalAgent
-from learner_node.skills import SKILL_NAMES, STEP_REWARD
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward
+from learner_node.plots import save_episode_plot
+from learner_node.skills import SKILL_NAMES
 from learner_node.stats import band, greater_paired, greater_welch, mean_interval, smoothed
 from learner_node.trainer import CSV_FIELDS, pretrain, summary_row, train, write_csv
 from sim_node.config import CYCLE_DT
@@ -78,7 +79,7 @@ def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> Episod
         use[player.skill] += 1
         steps += 1
         now = (model.goals_for, model.goals_against)
-        episode_return += STEP_REWARD + GOAL_REWARD * ((now[0] - score[0]) - (now[1] - score[1]))
+        episode_return += cycle_reward(score, now)
         score = now
     return EpisodeSummary(0, episode_return, steps, world.done.name, score[0] - start[0],
                           score[1] - start[1], use)
@@ -210,15 +211,7 @@ def plot_curves(results: dict[tuple[str, int], list[list]], variants: list[str],
     if baseline is not None:
         ax.axhline(float(np.mean(_curves(results, baseline))), color='k', linestyle='--',
                    label=baseline.replace('_', ' '))
-    ax.set_xlabel('episode')
-    ax.set_ylabel(f'return (mean of {SMOOTHING} episodes)')
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(loc='lower right')
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format='png')
-    return path
+    return save_episode_plot(fig, ax, f'return (mean of {SMOOTHING} episodes)', title, path)
 
 
 def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,

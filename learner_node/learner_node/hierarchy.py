@@ -45,6 +45,11 @@ SELECTOR_DIMS = (
 """The paper's selector state: angle and distance to ball, opponent and goal; the two flags."""
 
 
+def cycle_reward(before: tuple[int, int], now: tuple[int, int]) -> float:
+    """Selection-level reward of one cycle from the score (for, against) before and after it."""
+    return STEP_REWARD + GOAL_REWARD * ((now[0] - before[0]) - (now[1] - before[1]))
+
+
 @dataclass
 class AgentConfig:
     """Everything the agent is built from (defaults: the paper's values)."""
@@ -210,9 +215,9 @@ class HierarchicalAgent:
 
     def _cycle_reward(self, f: Features) -> float:
         """Selection-level reward of the last cycle: -1, +-100 for a goal."""
-        scored, conceded = f.goals_for - self._score[0], f.goals_against - self._score[1]
+        reward = cycle_reward(self._score, (f.goals_for, f.goals_against))
         self._score = (f.goals_for, f.goals_against)
-        return STEP_REWARD + GOAL_REWARD * (scored - conceded)
+        return reward
 
     def begin_episode(self, f: Features) -> Command:
         """The first command of an episode."""

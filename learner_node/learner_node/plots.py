@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from learner_node.stats import smoothed
@@ -35,8 +36,14 @@ def learning_curve(episodes: Sequence[int], returns: Sequence[float], path: str 
     ax.plot(episodes, returns, '.', color='0.6', label='return of the episode')
     ax.plot(episodes, moving_mean(returns, window), '-', color='C0', linewidth=2,
             label=f'mean of the last {window}')
+    return save_episode_plot(fig, ax, 'return', title, path)
+
+
+def save_episode_plot(fig: Figure, ax: Axes, ylabel: str, title: str,
+                      path: str | Path) -> Path:
+    """Label a per-episode plot (episodes along x), add its legend, write it as PNG atomically."""
     ax.set_xlabel('episode')
-    ax.set_ylabel('return')
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc='lower right')

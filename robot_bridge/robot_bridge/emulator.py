@@ -247,11 +247,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f'robot_emulator: {exc}', file=sys.stderr)
         return 2
 
-    def stop(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     print(f'robot_emulator: robot on {args.address}:{args.port}, bridge at '
           f'{emulator.bridge[0]}:{emulator.bridge[1]}, scenario {config.scenario}', flush=True)
     try:

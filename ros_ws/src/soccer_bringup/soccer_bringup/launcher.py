@@ -144,13 +144,6 @@ def _converter(name: str, kind: str) -> Callable[[str], object]:
     return convert
 
 
-def _stop_on_sigterm() -> None:
-    """SIGTERM stops the graph the way Ctrl-C does."""
-    def handler(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
-    signal.signal(signal.SIGTERM, handler)
-
-
 def stop_uninterrupted(launcher: Launcher) -> dict[str, int]:
     """Stop the launcher's children with Ctrl-C and SIGTERM held off until they are down.
 
@@ -186,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f'soccer: {exc}', file=sys.stderr)
         return 2
-    _stop_on_sigterm()
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # stops the graph like Ctrl-C
     launcher = Launcher(options)
     culprit, failure = None, None
     try:

@@ -2,9 +2,9 @@
 
 A topic is subscribed as soon as the graph reveals its type, from a publisher or a subscriber,
 so a recorder started before the publisher misses none of its first messages. The subscription
-is reliable unless a publisher offers only best effort, with a deep queue (no loss at the
-graph's rates); the channel is registered with the offered QoS profiles of the publishers at
-its first message.
+matches the publishers (``CliNode.qos_for_publishers``; reliable while none is known yet), with
+a deep queue (no loss at the graph's rates); the channel is registered with the offered QoS
+profiles of the publishers at its first message.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
 
 from soccer_bringup.bag.definitions import UnknownTypeError, message_definition, type_hash
@@ -67,7 +66,9 @@ class Recorder:
                 continue
             record = self._callback(topic, type_name)
             self._subscriptions.append((self.cli.node.create_subscription(
-                kind, topic, record, self._qos(topic), raw=True), record))
+                kind, topic, record,
+                self.cli.qos_for_publishers(topic, QUEUE_DEPTH, reliable_when_unknown=True),
+                raw=True), record))
             self.subscribed[topic] = type_name
             new.append(topic)
         return new, refused
@@ -89,19 +90,6 @@ class Recorder:
                 record(*got)
                 taken += 1
         return taken
-
-    def _qos(self, topic: str) -> QoSProfile:
-        infos = self.cli.node.get_publishers_info_by_topic(topic)
-        best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
-                          for i in infos)
-        transient = bool(infos) and all(
-            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
-            reliability=(ReliabilityPolicy.BEST_EFFORT if best_effort
-                         else ReliabilityPolicy.RELIABLE),
-            durability=(DurabilityPolicy.TRANSIENT_LOCAL if transient
-                        else DurabilityPolicy.VOLATILE))
 
     def _callback(self, topic: str, type_name: str) -> Callable[[bytes, dict], None]:
         def record(data: bytes, info: dict) -> None:

@@ -126,17 +126,13 @@ def _record(args: argparse.Namespace) -> int:
     return 0
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
-
-
 def _stop_on_signals() -> None:
     """Make SIGINT and SIGTERM end a recording or replay cleanly.
 
     Also when started in the background of a script, where SIGINT comes ignored.
     """
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
 
 
 class _StopRequest:

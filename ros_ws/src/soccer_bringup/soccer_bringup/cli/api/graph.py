@@ -62,19 +62,22 @@ class CliNode:
                 return list(types)
         return []
 
-    def qos_for_publishers(self, topic: str) -> QoSProfile:
+    def qos_for_publishers(self, topic: str, depth: int = 10,
+                           reliable_when_unknown: bool = False) -> QoSProfile:
         """A subscription QoS that matches every current publisher of a topic (like ros2cli).
 
         Reliable and transient-local only when all publishers offer them; best effort and
-        volatile otherwise, so that a subscriber never fails to match.
+        volatile otherwise, so that a subscriber never fails to match. With no publisher yet,
+        reliable only when ``reliable_when_unknown`` (a recorder expecting this graph's
+        reliable streams).
         """
         infos = self.node.get_publishers_info_by_topic(topic)
-        reliable = bool(infos) and all(
-            i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                       for i in infos) and (bool(infos) or reliable_when_unknown)
         transient = bool(infos) and all(
             i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
         return QoSProfile(
-            depth=10,
+            depth=depth,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=(DurabilityPolicy.TRANSIENT_LOCAL if transient
                         else DurabilityPolicy.VOLATILE))
