@@ -11,9 +11,29 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from learner_node.experiments import VARIANTS, Task, handcoded_episode, pretrained, run_experiment
+from learner_node.experiments import (
+    DERIVED,
+    EXPERIMENTS,
+    VARIANTS,
+    Table,
+    Task,
+    handcoded_episode,
+    pretrained,
+    read_results,
+    run_experiment,
+    summarise_fig2,
+    summarise_fig3,
+    summarise_table1,
+)
 from learner_node.hierarchy import AgentConfig
-from learner_node.stats import band, greater_paired, greater_welch, mean_interval, smoothed
+from learner_node.stats import (
+    band,
+    greater_paired,
+    greater_welch,
+    mean_interval,
+    smoothed,
+    smoothed_ratio,
+)
 from learner_node.trainer import CSV_FIELDS
 from sim_node.world import World
 
@@ -39,6 +59,7 @@ def test_one_sided_tests_on_known_samples() -> None:
     # differences 1, 1.5, 0.5: mean 1, sd 0.5, t = 1 / (0.5 / sqrt 3) = 3.4641
     assert paired.statistic == pytest.approx(3.4641016) and paired.holds
     assert greater_welch([1.0, 1.0], [1.0, 1.0]).as_dict()['p_value'] is None
+    assert not greater_welch([9.0], [1.0, 2.0]).holds  # one value: no test
 
 
 def test_smoothing_and_bands() -> None:
@@ -46,6 +67,10 @@ def test_smoothing_and_bands() -> None:
     assert smoothed(curves, 2).tolist() == [[0.0, 1.0, 3.0], [2.0, 3.0, 5.0]]
     mean, low, high = band(curves)
     assert mean.tolist() == [1.0, 3.0, 5.0] and np.all(low < mean) and np.all(high > mean)
+    # Return per execution over the last 2 episodes: (returns) / (executions).
+    ratio = smoothed_ratio(np.array([[10.0, 0.0, 30.0, 0.0]]), np.array([[1.0, 0.0, 2.0, 0.0]]), 2)
+    assert ratio[0, :3].tolist() == [10.0, 10.0, 15.0] and ratio[0, 3] == 15.0
+    assert np.isnan(smoothed_ratio(np.zeros((1, 2)), np.zeros((1, 2)), 2)).all()
 
 
 def test_handcoded_returns_count_like_the_learner() -> None:
@@ -56,14 +81,14 @@ def test_handcoded_returns_count_like_the_learner() -> None:
     assert slow.steps != summary.steps
 
 
-@pytest.mark.parametrize('name', list(VARIANTS))
+@pytest.mark.parametrize('name', EXPERIMENTS)
 def test_smoke_runs_write_their_outputs(name: str, tmp_path: Path) -> None:
     summary = run_experiment(name, seeds=2, episodes=4, workers=2, out=tmp_path,
                              pretrain_executions=10)
-    directory = tmp_path / name
-    for variant in VARIANTS[name]:
+    directory, played = tmp_path / name, tmp_path / DERIVED.get(name, name)
+    for variant in VARIANTS[DERIVED.get(name, name)]:
         for seed in (0, 1):
-            with (directory / f'{variant}_seed{seed}.csv').open() as f:
+            with (played / f'{variant}_seed{seed}.csv').open() as f:
                 rows = list(csv.DictReader(f))
             assert len(rows) == 4 and list(rows[0]) == list(CSV_FIELDS)
     saved = json.loads((directory / 'summary.json').read_text())
@@ -71,9 +96,8 @@ def test_smoke_runs_write_their_outputs(name: str, tmp_path: Path) -> None:
     assert saved['claims'] and all({'claim', 'numbers', 'test', 'holds'} <= set(c)
                                    for c in saved['claims'])
     assert saved == json.loads(json.dumps(summary))
-    if name == 'fig1':
-        with Image.open(directory / 'fig1.png') as png:
-            assert png.format == 'PNG'
+    with Image.open(directory / f'{name}.png') as png:
+        assert png.format == 'PNG'
     # Reproducible: the same seeds give the same episodes, whatever the workers.
     again = run_experiment(name, seeds=2, episodes=4, workers=1, out=tmp_path / 'again',
                            pretrain_executions=10)
@@ -85,3 +109,90 @@ def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None
     assert all(np.count_nonzero(r.learner.weights) for r in agent.skills.values())
     assert not any(r.learner.learning for r in agent.skills.values())
     assert agent.selector.learning
+
+
+def synthetic(episodes: int, **columns: np.ndarray | float) -> Table:
+    """A task's episodes: zeros except the given columns."""
+    table = {name: np.zeros(episodes) for name in CSV_FIELDS}
+    table['reason'] = np.full(episodes, 'TIMEOUT')
+    for name, values in columns.items():
+        table[name] = np.broadcast_to(np.asarray(values, dtype=float), (episodes,)).copy()
+    return table
+
+
+def test_table1_shares_on_known_choices() -> None:
+    results = {}
+    for seed in range(5):
+        results[('normal_kicker', seed)] = synthetic(
+            10, own_dribbleBall=5 + seed % 2, own_shootGoal=3, own_turnBall=2)
+        results[('strong_kicker', seed)] = synthetic(
+            10, own_dribbleBall=2, own_shootGoal=6 + seed % 2, own_turnBall=2)
+    summary = summarise_table1(results)
+    assert summary['window'] == 5
+    normal = summary['table_percent']['normal_kicker']
+    # seeds 0, 2, 4: 5 of 10 dribbles; seeds 1, 3: 6 of 11.
+    assert normal['dribbleBall']['mean'] == pytest.approx((3 * 50.0 + 2 * 600 / 11) / 5)
+    assert summary['table_percent']['strong_kicker']['shootAway']['mean'] == 0.0
+    assert [c['holds'] for c in summary['claims']] == [True, True]
+    swapped = {(('strong_kicker' if v == 'normal_kicker' else 'normal_kicker'), s): t
+               for (v, s), t in results.items()}
+    assert [c['holds'] for c in summarise_table1(swapped)['claims']] == [False, False]
+
+
+def test_fig2_claims_on_crossing_curves() -> None:
+    episodes, rng = 400, np.random.default_rng(0)
+    results = {}
+    for seed in range(5):
+        results[('normal_kicker', seed)] = synthetic(
+            episodes, **{'return': np.linspace(-300, -100, episodes) + rng.normal(0, 5, episodes)})
+        results[('strong_kicker', seed)] = synthetic(
+            episodes, **{'return': -200 + rng.normal(0, 5, episodes)})
+        results[('handcoded', seed)] = synthetic(episodes, **{'return': -50.0})
+    claims = summarise_fig2(results)['claims']
+    assert [c['holds'] for c in claims[:2]] == [True, True]
+    crossing = claims[2]['numbers']['normal_stays_above_strong_from_episode']
+    # The 100-episode trailing mean of the rising line passes -200 about 50 episodes late.
+    assert 230 <= crossing <= 275
+    assert claims[2]['numbers']['handcoded_mean_return'] == -50.0
+    flat = {k: t if k[0] != 'normal_kicker' else synthetic(episodes, **{'return': -250.0})
+            for k, t in results.items()}
+    flat_claims = summarise_fig2(flat)['claims']
+    assert flat_claims[1]['holds'] is False
+    assert flat_claims[2]['numbers']['normal_stays_above_strong_from_episode'] is None
+
+
+def test_fig3_return_per_execution_on_known_data() -> None:
+    results = {}
+    for seed in range(5):
+        # Both levels, per episode: even seeds 1 success + 1 failure returning -20 in all
+        # (-10 an execution), odd seeds 2 successes + 1 failure returning 70 (70/3 each).
+        results[('skills_and_selection', seed)] = synthetic(
+            10, success_shootGoal=1 + seed % 2, failure_shootGoal=1,
+            skill_return_shootGoal=-20.0 + 90.0 * (seed % 2))
+        for other in ('skills_only_random_selection', 'selection_only'):
+            results[(other, seed)] = synthetic(
+                10, success_shootGoal=0, failure_shootGoal=2 + seed % 2,
+                skill_return_shootGoal=-220.0 - 110.0 * (seed % 2))
+        results[('selection_only', seed)]['failure_shootGoal'][:] = 0  # none ended: no value
+        results[('selection_only', seed)]['skill_return_shootGoal'][:] = 0
+    claims = summarise_fig3(results)['claims']
+    both = claims[0]['numbers']['skills_and_selection']
+    assert both['mean'] == pytest.approx((3 * -10.0 + 2 * 70.0 / 3) / 5)
+    assert claims[0]['numbers']['skills_only_random_selection']['mean'] == pytest.approx(-110.0)
+    assert claims[0]['holds'] is True
+    assert claims[1]['numbers']['selection_only']['n'] == 0 and claims[1]['holds'] is False
+    assert claims[2]['numbers']['selection_only']['mean'] == 0.0
+
+
+def test_results_read_back_and_bad_files_are_named(tmp_path: Path) -> None:
+    run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path, pretrain_executions=5)
+    results = read_results(tmp_path / 'fig1', 'fig1', 1)
+    assert results[('handcoded', 0)]['return'].shape == (3,)
+    assert set(results[('selection_only', 0)]) == set(CSV_FIELDS)
+    reused = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                            pretrain_executions=5, reuse=True)
+    assert reused['reused'] is True
+    bad = tmp_path / 'fig1' / 'handcoded_seed0.csv'
+    bad.write_text('episode,return\n1,2\n')
+    with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
+        read_results(tmp_path / 'fig1', 'fig1', 1)

@@ -7,8 +7,8 @@ from collections import Counter
 import numpy as np
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import SKILL_NAMES
-from learner_node.trainer import play_episode
+from learner_node.skills import FAILURE_REWARD, SKILL_NAMES, STEP_REWARD, SUCCESS_REWARD
+from learner_node.trainer import play_episode, run_skill
 from sim_node.world import World
 from worldmodel_node.features import Features
 
@@ -113,3 +113,38 @@ def test_switching_skill_learning_off_takes_effect_with_the_next_skill() -> None
     assert not any(r.learner.learning for r in agent.skills.values())
     assert changed(before, weights(agent)) <= {'selector'}
     assert 'selector' in changed(before, weights(agent))
+
+
+def test_an_execution_return_is_the_sum_of_the_skill_rewards() -> None:
+    agent, world = HierarchicalAgent(seed=8), World(seed=8)
+    seen = Counter()
+    for _ in range(30):
+        outcome = run_skill(world, agent, 'shootGoal')
+        if outcome == 'cut':
+            continue
+        seen[outcome] += 1
+        runner = agent.skills['shootGoal']
+        end = SUCCESS_REWARD if outcome == 'success' else FAILURE_REWARD
+        assert runner.execution_return == STEP_REWARD * runner.progress.cycles + end
+    assert seen['success'] and seen['failure']
+
+
+def test_episode_counters_add_up_to_the_agent_totals() -> None:
+    """Per-episode counters are consistent with each other and with the agent's totals.
+
+    Owning choices and ended executions within executions started; an ended execution returns
+    at most 99 (success) or -101 (failure); the owning choices summed over the episodes are the
+    agent's cumulative Table 1 counts.
+    """
+    agent, world = HierarchicalAgent(seed=9), World(seed=9)
+    owning, ended = Counter(), 0
+    for _ in range(8):
+        result = play_episode(world, agent, 'goalkeeper')
+        owning += result.owning_use
+        for name in SKILL_NAMES:
+            ok, bad = result.outcomes[name, 'success'], result.outcomes[name, 'failure']
+            ended += ok + bad
+            assert result.owning_use[name] <= result.skill_use[name]
+            assert ok + bad <= result.skill_use[name]
+            assert result.skill_return[name] <= 99.0 * ok - 101.0 * bad
+    assert owning == agent.owning_choices and sum(owning.values()) > 0 and ended > 0

@@ -12,7 +12,7 @@ a seed gives the same episodes either way.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from learner_node.hierarchy import HierarchicalAgent
 from worldmodel_node.processing import (
@@ -51,6 +51,13 @@ class EpisodeSummary:
     goals_for: int
     goals_against: int
     skill_use: Counter
+    """Executions started per skill."""
+    owning_use: Counter = field(default_factory=Counter)
+    """Skills chosen while owning the ball."""
+    outcomes: Counter = field(default_factory=Counter)
+    """Executions that ended, per (skill, 'success'|'failure')."""
+    skill_return: Counter = field(default_factory=Counter)
+    """Sum of the skill-level returns of the executions that ended, per skill."""
 
 
 class LearnerDriver:
@@ -70,7 +77,8 @@ class LearnerDriver:
         self.finished.append(EpisodeSummary(
             a.episodes, a.episode_return, a.episode_steps, reason,
             self._score[0] - self._start_score[0], self._score[1] - self._start_score[1],
-            Counter(a.episode_skill_use)))
+            Counter(a.episode_skill_use), Counter(a.episode_owning), Counter(a.episode_outcomes),
+            Counter(a.episode_skill_return)))
         self.in_episode = False
 
     def on_state(self, state: WorldStateData) -> DriverCommand:

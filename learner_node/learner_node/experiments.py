@@ -1,30 +1,39 @@
 """``ros2 run learner_node experiment NAME``: the paper's experiments, headless, over seeds.
 
-Implemented so far:
-
 - ``fig1``: against the static goalkeeper, learning inside the skills and the selection at the
   same time versus learning the selection only, both from skills pre-trained alone; the
   hand-coded player's return as the baseline.
+- ``fig2``: the normal versus the strong kicker against the hand-coded player slowed to 1/3 of
+  its speed, skills pre-trained with the strong kicker; the hand-coded player (full speed,
+  normal kicker) in the learner's place as the baseline.
+- ``table1``: from fig2's last episodes, the share of each offensive skill chosen while owning
+  the ball, per kicker (fig2's outputs in ``--out`` are reused when they are of the same seeds,
+  episodes and pre-training; otherwise fig2 runs first).
+- ``fig3``: the skill-level return of shootGoal per execution in the static-goalkeeper game,
+  with both levels learning, with the skills learning under random selection, and with the
+  selection learning only (all from pre-trained skills).
 - ``goals``: goals per minute of game time against the static goalkeeper: the learner (after
   ``--episodes`` of learning), the hand-coded player at full speed and at 1/3 speed.
 
 Each (variant, seed) is one task, run in worker processes (``--workers``), each from its own
 seeds (pre-training world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is
 reproducible whatever the number of workers. Outputs in ``--out/NAME/``: one CSV per task
-(``trainer.CSV_FIELDS``), ``summary.json`` (every claim, its numbers, the test used and
-whether it holds), and a PNG in the paper's style (mean over seeds of the 100-episode moving
-mean, shaded 95 % confidence band, the baseline as a line).
+(``trainer.CSV_FIELDS``), ``summary.json`` (every claim, its numbers, the test used, whether it
+holds, the paper's numbers, and how each learner's skills fare in the game), and a PNG in the
+paper's style (mean over seeds of the 100-episode moving mean, shaded 95 % confidence band, the
+baseline as a line; bars with 95 % intervals for table1 and goals).
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import multiprocessing
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -33,11 +42,19 @@ from matplotlib.figure import Figure
 
 from learner_node.driver import EpisodeSummary
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward
-from learner_node.plots import save_episode_plot
+from learner_node.plots import save_episode_plot, save_png
 from learner_node.skills import SKILL_NAMES
-from learner_node.stats import band, greater_paired, greater_welch, mean_interval, smoothed
+from learner_node.stats import (
+    TestResult,
+    band,
+    greater_paired,
+    greater_welch,
+    mean_interval,
+    smoothed,
+    smoothed_ratio,
+)
 from learner_node.trainer import CSV_FIELDS, pretrain, summary_row, train, write_csv
-from sim_node.config import CYCLE_DT
+from sim_node.config import CYCLE_DT, NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import HandCodedPlayer
 from sim_node.scenarios import reset
 from sim_node.world import World
@@ -47,9 +64,18 @@ from worldmodel_node.model import EpisodeEnd
 SMOOTHING = 100
 """Episodes in the moving mean of the plots (the paper's)."""
 WINDOW = 100
-"""Episodes at the start and at the end compared by the claims."""
+"""Episodes at the start and at the end compared by the claims of fig1 and fig3."""
+LONG_WINDOW = 1000
+"""The same for the 6000 episodes of fig2, and table1's final episodes."""
 GAME_SEED_OFFSET = 1000
 """The game world of seed k is seeded k + 1000, apart from the pre-training world k."""
+OFFENSIVE_SKILLS = ('dribbleBall', 'shootGoal', 'shootAway', 'turnBall')
+"""The skills of Table 1."""
+
+Table = dict[str, np.ndarray]
+"""One task's episodes: a column of ``CSV_FIELDS`` each."""
+Results = dict[tuple[str, int], Table]
+"""An experiment's episodes by (variant, seed)."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +87,21 @@ class Task:
     seed: int
     episodes: int
     pretrain: int
+
+
+@dataclass(frozen=True)
+class Setting:
+    """Who plays one variant, in which scenario, with which kicker in the game and before it."""
+
+    scenario: str
+    agent: AgentConfig | None = None
+    """The learner's configuration; None: the hand-coded player drives the learner's robot."""
+    speed: float = 1.0
+    """The hand-coded player's speed relative to the robot's limits (no learner)."""
+    kicker: KickerConfig = NORMAL_KICKER
+    """The learner's kicker in the game."""
+    pretrain_kicker: KickerConfig = NORMAL_KICKER
+    """The learner's kicker while its skills are pre-trained alone."""
 
 
 def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
@@ -85,158 +126,427 @@ def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> Episod
                           score[1] - start[1], use)
 
 
-def pretrained(task: Task, config: AgentConfig) -> HierarchicalAgent:
-    """An agent whose skills were pre-trained alone, then switched to ``config`` for the game.
+def pretrained(task: Task, config: AgentConfig,
+               kicker: KickerConfig = NORMAL_KICKER) -> HierarchicalAgent:
+    """An agent whose skills were pre-trained alone (with ``kicker``), then switched to ``config``.
 
     Pre-training always learns, whatever ``config.learn_skills`` says for the game after it.
     """
     agent = HierarchicalAgent(replace(config, learn_skills=True), seed=task.seed)
-    pretrain(agent, World(seed=task.seed), list(SKILL_NAMES), task.pretrain, show=False)
+    pretrain(agent, World(WorldConfig(kicker=kicker), seed=task.seed), list(SKILL_NAMES),
+             task.pretrain, show=False)
     agent.config.learn_skills = config.learn_skills
     agent.apply_switches()
     return agent
 
 
-def _learner_run(config: AgentConfig) -> Callable[[Task], list[EpisodeSummary]]:
-    def run(task: Task) -> list[EpisodeSummary]:
-        agent = pretrained(task, config)
-        return train(agent, World(seed=task.seed + GAME_SEED_OFFSET), 'goalkeeper',
-                     task.episodes)
-    return run
+def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
+    """The episodes of one task: the learner (pre-trained first) or the hand-coded player."""
+    world = World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET)
+    if setting.agent is None:
+        return [replace(handcoded_episode(world, setting.scenario, setting.speed), episode=i + 1)
+                for i in range(task.episodes)]
+    agent = pretrained(task, setting.agent, setting.pretrain_kicker)
+    return train(agent, world, setting.scenario, task.episodes)
 
 
-def _handcoded_run(speed: float) -> Callable[[Task], list[EpisodeSummary]]:
-    def run(task: Task) -> list[EpisodeSummary]:
-        world = World(seed=task.seed + GAME_SEED_OFFSET)
-        results = []
-        for i in range(task.episodes):
-            summary = handcoded_episode(world, 'goalkeeper', speed)
-            results.append(replace(summary, episode=i + 1))
-        return results
-    return run
-
-
-VARIANTS: dict[str, dict[str, Callable[[Task], list[EpisodeSummary]]]] = {
+VARIANTS: dict[str, dict[str, Setting]] = {
     'fig1': {
-        'skills_and_selection': _learner_run(AgentConfig()),
-        'selection_only': _learner_run(AgentConfig(learn_skills=False)),
-        'handcoded': _handcoded_run(1.0),
+        'skills_and_selection': Setting('goalkeeper', AgentConfig()),
+        'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False)),
+        'handcoded': Setting('goalkeeper'),
+    },
+    'fig2': {
+        'normal_kicker': Setting('handcoded', AgentConfig(), kicker=NORMAL_KICKER,
+                                 pretrain_kicker=STRONG_KICKER),
+        'strong_kicker': Setting('handcoded', AgentConfig(), kicker=STRONG_KICKER,
+                                 pretrain_kicker=STRONG_KICKER),
+        'handcoded': Setting('handcoded'),
+    },
+    'fig3': {
+        'skills_and_selection': Setting('goalkeeper', AgentConfig()),
+        'skills_only_random_selection': Setting(
+            'goalkeeper', AgentConfig(learn_selection=False, random_selection=True)),
+        'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False)),
     },
     'goals': {
-        'learner': _learner_run(AgentConfig()),
-        'handcoded_full_speed': _handcoded_run(1.0),
-        'handcoded_third_speed': _handcoded_run(1.0 / 3.0),
+        'learner': Setting('goalkeeper', AgentConfig()),
+        'handcoded_full_speed': Setting('goalkeeper'),
+        'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
     },
 }
-DEFAULT_EPISODES = {'fig1': 500, 'goals': 500}
+"""The tasks of each experiment that plays games: variant name -> setting."""
+DERIVED = {'table1': 'fig2'}
+"""Experiments computed from another's episodes: name -> the experiment that plays them."""
+EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals')
+DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 1000, 'goals': 500}
 
 
 def run_task(task: Task) -> tuple[Task, list[list]]:
     """Run one task (in a worker); its CSV rows."""
-    return task, [summary_row(s) for s in VARIANTS[task.experiment][task.variant](task)]
+    return task, [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
 
 
-def _returns(rows: list[list]) -> np.ndarray:
-    return np.array([r[CSV_FIELDS.index('return')] for r in rows], dtype=float)
+def _table(rows: Sequence[Sequence]) -> Table:
+    """A task's rows (as written or as read back from its CSV) as one array per column."""
+    columns = list(zip(*rows, strict=True)) if rows else [()] * len(CSV_FIELDS)
+    return {name: np.array(column, dtype=str if name == 'reason' else float)
+            for name, column in zip(CSV_FIELDS, columns, strict=True)}
 
 
-def _curves(results: dict[tuple[str, int], list[list]], variant: str) -> np.ndarray:
-    return np.array([_returns(rows) for (v, _), rows in sorted(results.items()) if v == variant])
+def read_results(directory: Path, experiment: str, seeds: int) -> Results:
+    """The episodes of an experiment's tasks from their CSVs; ValueError naming a bad file."""
+    results: Results = {}
+    for variant in VARIANTS[experiment]:
+        for seed in range(seeds):
+            path = directory / f'{variant}_seed{seed}.csv'
+            with path.open(newline='') as f:
+                rows = list(csv.reader(f))
+            if not rows or tuple(rows[0]) != CSV_FIELDS:
+                raise ValueError(f'{path}: not an episode CSV of this version (header differs)')
+            try:
+                results[(variant, seed)] = _table(rows[1:])
+            except ValueError as error:
+                raise ValueError(f'{path}: {error}') from None
+    return results
 
 
-def summarise_fig1(results: dict[tuple[str, int], list[list]]) -> dict:
+def _curves(results: Results, variant: str, column: str = 'return') -> np.ndarray:
+    """One row per seed of a variant: ``column`` per episode."""
+    return np.array([t[column] for (v, _), t in sorted(results.items()) if v == variant])
+
+
+def _variants(results: Results) -> list[str]:
+    return sorted({v for v, _ in results})
+
+
+def _first_last(curves: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed, the mean of the first and of the last ``window`` episodes."""
+    return curves[:, :window].mean(axis=1), curves[:, -window:].mean(axis=1)
+
+
+def _claim(text: str, numbers: dict, test: TestResult | None, **extra: object) -> dict:
+    """A claim of the summary; ``holds`` is the test's verdict (None: descriptive)."""
+    return {'claim': text, 'numbers': numbers, 'test': None if test is None else test.as_dict(),
+            'holds': None if test is None else test.holds, **extra}
+
+
+def _intervals(values: dict[str, np.ndarray]) -> dict:
+    """Each key's mean and 95 % interval over seeds (all null when no seed has a value)."""
+    empty = {'mean': None, 'low': None, 'high': None, 'n': 0}
+    return {k: mean_interval(v).as_dict() if len(v) else empty for k, v in values.items()}
+
+
+def summarise_fig1(results: Results) -> dict:
     """The claims of figure 1 with their numbers and tests."""
     both, selection = _curves(results, 'skills_and_selection'), _curves(results, 'selection_only')
-    baseline = float(np.mean(_curves(results, 'handcoded')))
     window = min(WINDOW, both.shape[1] // 2)
-    last = {'skills_and_selection': both[:, -window:].mean(axis=1),
-            'selection_only': selection[:, -window:].mean(axis=1)}
-    first = {'skills_and_selection': both[:, :window].mean(axis=1),
-             'selection_only': selection[:, :window].mean(axis=1)}
-    claims = [{
-        'claim': f'learning inside the skills gives a higher mean return than selection-only '
-                 f'learning over the last {window} episodes',
-        'numbers': {k: mean_interval(v).as_dict() for k, v in last.items()},
-        'test': greater_welch(last['skills_and_selection'], last['selection_only']).as_dict(),
-    }]
+    first, last = {}, {}
+    for variant, curves in (('skills_and_selection', both), ('selection_only', selection)):
+        first[variant], last[variant] = _first_last(curves, window)
+    claims = [_claim(
+        f'learning inside the skills gives a higher mean return than selection-only learning '
+        f'over the last {window} episodes', _intervals(last),
+        greater_welch(last['skills_and_selection'], last['selection_only']),
+        paper='learning inside the skills is noticeably better')]
     for variant, last_values in last.items():
-        claims.append({
-            'claim': f'{variant} beats its own first {window} episodes',
-            'numbers': {'first': mean_interval(first[variant]).as_dict(),
-                        'last': mean_interval(last_values).as_dict()},
-            'test': greater_paired(last_values, first[variant]).as_dict(),
-        })
-    claims.append({
-        'claim': 'where the learners stand against the hand-coded baseline (descriptive)',
-        'numbers': {'handcoded_mean_return': baseline,
-                    **{k: mean_interval(v).as_dict() for k, v in last.items()}},
-        'test': None,
-    })
-    for claim in claims:
-        claim['holds'] = None if claim['test'] is None else claim['test']['holds']
+        claims.append(_claim(
+            f'{variant} beats its own first {window} episodes',
+            {'first': mean_interval(first[variant]).as_dict(),
+             'last': mean_interval(last_values).as_dict()},
+            greater_paired(last_values, first[variant])))
+    claims.append(_claim(
+        'where the learners stand against the hand-coded baseline (descriptive)',
+        {'handcoded_mean_return': float(np.mean(_curves(results, 'handcoded'))),
+         **_intervals(last)}, None))
     return {'claims': claims}
 
 
-def summarise_goals(results: dict[tuple[str, int], list[list]]) -> dict:
+def _crossing(above: np.ndarray, below: np.ndarray) -> int | None:
+    """The first episode from which the smoothed mean of ``above`` stays over ``below``'s."""
+    over = band(smoothed(above, SMOOTHING))[0] > band(smoothed(below, SMOOTHING))[0]
+    if not over[-1]:
+        return None
+    under = np.flatnonzero(~over)
+    return int(under[-1] + 2) if under.size else 1
+
+
+def summarise_fig2(results: Results) -> dict:
+    """Figure 2: the normal kicker trails the strong one early and overtakes it late."""
+    normal, strong = _curves(results, 'normal_kicker'), _curves(results, 'strong_kicker')
+    window = min(LONG_WINDOW, normal.shape[1] // 2)
+    (normal_first, normal_last), (strong_first, strong_last) = (
+        _first_last(normal, window), _first_last(strong, window))
+    return {'claims': [
+        _claim(f'the normal kicker trails the strong one over the first {window} episodes',
+               _intervals({'normal_kicker': normal_first, 'strong_kicker': strong_first}),
+               greater_welch(strong_first, normal_first),
+               paper='the normal kicker first trails'),
+        _claim(f'the normal kicker overtakes the strong one over the last {window} episodes',
+               _intervals({'normal_kicker': normal_last, 'strong_kicker': strong_last}),
+               greater_welch(normal_last, strong_last),
+               paper='then overtakes (over about 6000 episodes)'),
+        _claim('where the curves cross and stand against the hand-coded baseline (descriptive)',
+               {'normal_stays_above_strong_from_episode': _crossing(normal, strong),
+                'handcoded_mean_return': float(np.mean(_curves(results, 'handcoded')))}, None),
+    ]}
+
+
+PAPER_TABLE1 = {'normal_kicker': {'dribbleBall': 48.9, 'shootGoal': 37.0},
+                'strong_kicker': {'dribbleBall': 30.3, 'shootGoal': 57.6}}
+"""Table 1 of the paper: per cent of the choices while owning the ball."""
+
+
+def owning_shares(results: Results, variant: str, window: int) -> dict[str, np.ndarray]:
+    """Per seed, the per cent of the owning-the-ball choices of each offensive skill.
+
+    Over the last ``window`` episodes; the choices of every skill count in the whole.
+    """
+    owned = {name: _curves(results, variant, f'own_{name}')[:, -window:].sum(axis=1)
+             for name in SKILL_NAMES}
+    total = np.maximum(1.0, sum(owned.values()))
+    return {name: 100.0 * owned[name] / total for name in OFFENSIVE_SKILLS}
+
+
+def summarise_table1(results: Results) -> dict:
+    """Table 1: the normal kicker dribbles more and shoots at the goal less than the strong."""
+    window = min(LONG_WINDOW, _curves(results, 'normal_kicker').shape[1] // 2)
+    shares = {k: owning_shares(results, k, window) for k in ('normal_kicker', 'strong_kicker')}
+    normal, strong = shares['normal_kicker'], shares['strong_kicker']
+    table = {k: _intervals(v) for k, v in shares.items()}
+    return {'window': window, 'table_percent': table, 'paper_percent': PAPER_TABLE1, 'claims': [
+        _claim(f'the normal kicker chooses dribbleBall more than the strong kicker while owning '
+               f'the ball (last {window} episodes)',
+               {k: table[k]['dribbleBall'] for k in table},
+               greater_welch(normal['dribbleBall'], strong['dribbleBall']),
+               paper={k: PAPER_TABLE1[k]['dribbleBall'] for k in PAPER_TABLE1}),
+        _claim(f'the normal kicker chooses shootGoal less than the strong kicker while owning '
+               f'the ball (last {window} episodes)',
+               {k: table[k]['shootGoal'] for k in table},
+               greater_welch(strong['shootGoal'], normal['shootGoal']),
+               paper={k: PAPER_TABLE1[k]['shootGoal'] for k in PAPER_TABLE1}),
+    ]}
+
+
+def shoot_goal_curves(results: Results, variant: str) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed and episode: shootGoal's return summed over its ended executions; how many."""
+    ended = (_curves(results, variant, 'success_shootGoal')
+             + _curves(results, variant, 'failure_shootGoal'))
+    return _curves(results, variant, 'skill_return_shootGoal'), ended
+
+
+FIG3_VARIANTS = ('skills_and_selection', 'skills_only_random_selection', 'selection_only')
+
+
+def summarise_fig3(results: Results) -> dict:
+    """Figure 3: the return of shootGoal is highest with both levels learning."""
+    window = min(WINDOW, _curves(results, FIG3_VARIANTS[0]).shape[1] // 2)
+    last, executions = {}, {}
+    for variant in FIG3_VARIANTS:
+        returns, ended = shoot_goal_curves(results, variant)
+        sums, counts = returns[:, -window:].sum(axis=1), ended[:, -window:].sum(axis=1)
+        last[variant] = sums[counts > 0] / counts[counts > 0]
+        executions[variant] = counts / window
+    claims = [_claim(
+        f'both levels learning gives shootGoal a higher return per execution than {other} '
+        f'(last {window} episodes)',
+        _intervals({'skills_and_selection': last['skills_and_selection'],
+                    other: last[other]}),
+        greater_welch(last['skills_and_selection'], last[other]),
+        paper='both levels about +50, the others -25 or less')
+        for other in FIG3_VARIANTS[1:]]
+    claims.append(_claim('shootGoal executions that ended, per episode (descriptive)',
+                         _intervals(executions), None))
+    return {'claims': claims}
+
+
+def summarise_goals(results: Results) -> dict:
     """Goals per minute of game time of each player, with confidence intervals."""
-    steps_at, goals_at = CSV_FIELDS.index('steps'), CSV_FIELDS.index('goals_for')
     per_minute: dict[str, list[float]] = {}
-    for (variant, _), rows in sorted(results.items()):
-        minutes = sum(r[steps_at] for r in rows) * CYCLE_DT / 60.0
-        per_minute.setdefault(variant, []).append(sum(r[goals_at] for r in rows) / minutes)
-    claim = {'claim': 'goals per minute of game time against the static goalkeeper',
-             'numbers': {k: mean_interval(v).as_dict() for k, v in per_minute.items()},
-             'test': greater_welch(per_minute['learner'],
-                                   per_minute['handcoded_third_speed']).as_dict()
-             if len(per_minute.get('learner', [])) > 1 else None}
-    claim['holds'] = None if claim['test'] is None else claim['test']['holds']
-    claim['test_compares'] = 'learner > hand-coded at 1/3 speed'
-    return {'claims': [claim]}
+    for (variant, _), t in sorted(results.items()):
+        minutes = t['steps'].sum() * CYCLE_DT / 60.0
+        per_minute.setdefault(variant, []).append(float(t['goals_for'].sum() / minutes))
+    test = (greater_welch(per_minute['learner'], per_minute['handcoded_third_speed'])
+            if len(per_minute['learner']) > 1 else None)
+    return {'claims': [_claim(
+        'goals per minute of game time against the static goalkeeper',
+        _intervals({k: np.array(v) for k, v in per_minute.items()}), test,
+        test_compares='learner > hand-coded at 1/3 speed', paper=PAPER_GOALS)]}
 
 
-SUMMARIES = {'fig1': summarise_fig1, 'goals': summarise_goals}
+PAPER_GOALS = {'learner': 0.75, 'handcoded_third_speed': 0.94, 'handcoded_full_speed': 1.37}
+"""Goals per minute in the paper (the learner on the real robot)."""
 
 
-def plot_curves(results: dict[tuple[str, int], list[list]], variants: list[str],
-                baseline: str | None, path: Path, title: str) -> Path:
-    """Mean over seeds of the smoothed returns, a 95 % band, the baseline as a line."""
+def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> dict:
+    """How each learner's skills fare in the game over its last ``window`` episodes.
+
+    Per skill: executions started per episode and the share of those that ended which
+    succeeded; per variant: the share of episodes ending in a goal for and against.
+    """
+    out = {}
+    for variant in _variants(results):
+        if settings[variant].agent is None:
+            continue
+        reasons = np.concatenate([t['reason'][-window:] for (v, _), t in sorted(results.items())
+                                  if v == variant])
+        skills = {}
+        for name in SKILL_NAMES:
+            use = _curves(results, variant, f'use_{name}')[:, -window:]
+            ok = _curves(results, variant, f'success_{name}')[:, -window:].sum()
+            bad = _curves(results, variant, f'failure_{name}')[:, -window:].sum()
+            skills[name] = {'executions_per_episode': round(float(use.mean()), 3),
+                            'success_share': round(float(ok / (ok + bad)), 3)
+                            if ok + bad else None}
+        out[variant] = {'episodes_goal_for': round(float(np.mean(reasons == 'GOAL_FOR')), 3),
+                        'episodes_goal_against': round(float(np.mean(
+                            reasons == 'GOAL_AGAINST')), 3),
+                        'skills': skills}
+    return out
+
+
+SUMMARIES: dict[str, Callable[[Results], dict]] = {
+    'fig1': summarise_fig1, 'fig2': summarise_fig2, 'table1': summarise_table1,
+    'fig3': summarise_fig3, 'goals': summarise_goals}
+
+
+def plot_curves(series: dict[str, np.ndarray], baseline: tuple[str, float] | None,
+                ylabel: str, path: Path, title: str) -> Path:
+    """Mean over seeds of each variant's smoothed curves with a 95 % band; the baseline a line."""
     fig = Figure(figsize=(8, 4.5), dpi=100)
     ax = fig.subplots()
-    for i, variant in enumerate(variants):
-        curves = smoothed(_curves(results, variant), SMOOTHING)
+    for i, (label, curves) in enumerate(series.items()):
         mean, low, high = band(curves)
         x = np.arange(1, mean.size + 1)
-        ax.plot(x, mean, color=f'C{i}', label=variant.replace('_', ' '))
+        ax.plot(x, mean, color=f'C{i}', label=label.replace('_', ' '))
         ax.fill_between(x, low, high, color=f'C{i}', alpha=0.25, linewidth=0)
     if baseline is not None:
-        ax.axhline(float(np.mean(_curves(results, baseline))), color='k', linestyle='--',
-                   label=baseline.replace('_', ' '))
-    return save_episode_plot(fig, ax, f'return (mean of {SMOOTHING} episodes)', title, path)
+        ax.axhline(baseline[1], color='k', linestyle='--', label=baseline[0].replace('_', ' '))
+    return save_episode_plot(fig, ax, ylabel, title, path)
 
 
-def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
-                   pretrain_executions: int) -> dict:
-    """Run every task of an experiment, write its outputs, return the summary."""
+def plot_bars(groups: dict[str, dict[str, dict]], paper: dict[str, dict[str, float]],
+              ylabel: str, path: Path, title: str) -> Path:
+    """Grouped bars of intervals (``Interval.as_dict``), 95 % error bars; the paper's as marks."""
+    fig = Figure(figsize=(8, 4.5), dpi=100)
+    ax = fig.subplots()
+    keys = list(next(iter(groups.values())))
+    width = 0.8 / len(groups)
+    for i, (group, values) in enumerate(groups.items()):
+        x = np.arange(len(keys)) + (i - (len(groups) - 1) / 2) * width
+        means = np.array([values[k]['mean'] for k in keys])
+        errors = np.array([[values[k]['mean'] - values[k]['low'] for k in keys],
+                           [values[k]['high'] - values[k]['mean'] for k in keys]])
+        ax.bar(x, means, width, yerr=errors, capsize=3, color=f'C{i}',
+               label=group.replace('_', ' '))
+        marks = [(xi, paper[group][k]) for xi, k in zip(x, keys, strict=True)
+                 if k in paper.get(group, {})]
+        if marks:
+            ax.plot(*zip(*marks, strict=True), 'k_', markersize=18, markeredgewidth=2,
+                    label='paper' if i == 0 else None)
+    ax.set_xticks(np.arange(len(keys)), [k.replace('_', ' ') for k in keys])
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3, axis='y')
+    ax.legend()
+    return save_png(fig, path)
+
+
+def _smoothed_returns(results: Results, variants: Sequence[str]) -> dict[str, np.ndarray]:
+    return {v: smoothed(_curves(results, v), SMOOTHING) for v in variants}
+
+
+def _baseline(results: Results) -> tuple[str, float]:
+    return 'handcoded', float(np.mean(_curves(results, 'handcoded')))
+
+
+RETURN_LABEL = f'return (mean of {SMOOTHING} episodes)'
+
+
+def plot_experiment(name: str, results: Results, summary: dict, directory: Path) -> Path:
+    """The experiment's PNG in the paper's style."""
+    path = directory / f'{name}.png'
+    if name == 'fig1':
+        return plot_curves(_smoothed_returns(results, ['skills_and_selection', 'selection_only']),
+                           _baseline(results), RETURN_LABEL, path,
+                           'Static goalkeeper: learning inside skills or not')
+    if name == 'fig2':
+        return plot_curves(_smoothed_returns(results, ['normal_kicker', 'strong_kicker']),
+                           _baseline(results), RETURN_LABEL, path,
+                           'Against the hand-coded player at 1/3 speed: normal vs strong kicker')
+    if name == 'fig3':
+        series = {v: smoothed_ratio(*shoot_goal_curves(results, v), SMOOTHING)
+                  for v in FIG3_VARIANTS}
+        return plot_curves(series, None, f'shootGoal return per execution ({SMOOTHING} '
+                           f'episodes)', path, 'Skill shootGoal in the goalkeeper game')
+    if name == 'table1':
+        return plot_bars(summary['table_percent'], PAPER_TABLE1,
+                         '% of the choices while owning the ball', path,
+                         f'Skills chosen while owning the ball (last {summary["window"]} '
+                         f'episodes of fig2)')
+    numbers = summary['claims'][0]['numbers']
+    return plot_bars({'goals per minute': numbers}, {'goals per minute': PAPER_GOALS},
+                     'goals per minute of game time', path,
+                     'Goals against the static goalkeeper')
+
+
+def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Path,
+               pretrain_executions: int) -> Results:
+    """Play every task of an experiment in worker processes, writing each one's CSV."""
     tasks = [Task(name, variant, seed, episodes, pretrain_executions)
              for variant in VARIANTS[name] for seed in range(seeds)]
-    directory = out / name
     start = time.monotonic()
-    results: dict[tuple[str, int], list[list]] = {}
+    results: Results = {}
     with multiprocessing.get_context('fork').Pool(workers) as pool:
         for task, rows in pool.imap_unordered(run_task, tasks):
             write_csv(directory / f'{task.variant}_seed{task.seed}.csv', rows)
-            results[(task.variant, task.seed)] = rows
+            results[(task.variant, task.seed)] = _table(rows)
             print(f'{name}: {task.variant} seed {task.seed} done '
                   f'({len(results)}/{len(tasks)}, {time.monotonic() - start:.0f} s)',
                   file=sys.stderr, flush=True)
+    return results
+
+
+def _has_run(directory: Path, seeds: int, episodes: int, pretrain_executions: int) -> bool:
+    """Whether an experiment's outputs in ``directory`` are of these seeds and lengths."""
+    try:
+        done = json.loads((directory / 'summary.json').read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(done, dict) and (done.get('seeds'), done.get('episodes'),
+                                       done.get('pretrain_executions')) == (
+        seeds, episodes, pretrain_executions)
+
+
+def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
+                   pretrain_executions: int, reuse: bool = False) -> dict:
+    """Run an experiment's tasks, write its outputs, return its summary.
+
+    A derived experiment reads its source's episodes, running the source first unless its
+    outputs in ``out`` are of the same seeds, episodes and pre-training; with ``reuse`` any
+    experiment does so (to summarise and plot again without playing again).
+    """
+    directory = out / name
+    start = time.monotonic()
+    source = DERIVED.get(name, name)
+    reused = (reuse or name in DERIVED) and _has_run(out / source, seeds, episodes,
+                                                     pretrain_executions)
+    if reused:
+        results = read_results(out / source, source, seeds)
+    elif name in DERIVED:
+        run_experiment(source, seeds, episodes, workers, out, pretrain_executions)
+        results = read_results(out / source, source, seeds)
+    else:
+        results = _run_tasks(name, seeds, episodes, workers, directory, pretrain_executions)
+    extra = {'episodes_from': str(out / source), 'reused': reused}
     summary = SUMMARIES[name](results)
+    summary['diagnostics'] = diagnostics(results, VARIANTS[source],
+                                         min(WINDOW, max(1, episodes // 2)))
     summary.update(experiment=name, seeds=seeds, episodes=episodes, workers=workers,
-                   pretrain_executions=pretrain_executions,
-                   wall_seconds=round(time.monotonic() - start, 1))
-    if name == 'fig1':
-        summary['plot'] = str(plot_curves(
-            results, ['skills_and_selection', 'selection_only'], 'handcoded',
-            directory / 'fig1.png', 'Static goalkeeper: learning inside skills or not'))
+                   pretrain_executions=pretrain_executions, **extra)
+    directory.mkdir(parents=True, exist_ok=True)
+    summary['plot'] = str(plot_experiment(name, results, summary, directory))
+    summary['wall_seconds'] = round(time.monotonic() - start, 1)
     with atomic_path(directory / 'summary.json') as tmp:
         tmp.write_text(json.dumps(summary, indent=2) + '\n')
     return summary
@@ -246,7 +556,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``ros2 run learner_node experiment``."""
     parser = argparse.ArgumentParser(prog='ros2 run learner_node experiment',
                                      description=__doc__.split('\n')[0])
-    parser.add_argument('name', choices=[*VARIANTS, 'all'])
+    parser.add_argument('name', choices=[*EXPERIMENTS, 'all'])
     parser.add_argument('--seeds', type=int, default=5, help='seeds per variant (default 5)')
     parser.add_argument('--episodes', type=int, help='episodes per task (default: per '
                         'experiment, ' + ', '.join(f'{k} {v}' for k, v in
@@ -257,13 +567,16 @@ def main(argv: list[str] | None = None) -> int:
                         help='pre-training executions per skill (default 1000)')
     parser.add_argument('--out', type=Path, default=Path('out/experiments'),
                         help='output directory (default out/experiments)')
+    parser.add_argument('--reuse', action='store_true',
+                        help='summarise and plot from the episodes already in --out when they '
+                        'are of the same seeds, episodes and pre-training (no playing)')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.seeds < 1 or args.workers < 1 or args.pretrain < 1 or (
             args.episodes is not None and args.episodes < 2):
         parser.error('--seeds, --workers and --pretrain must be positive, --episodes >= 2')
-    for name in (list(VARIANTS) if args.name == 'all' else [args.name]):
+    for name in (EXPERIMENTS if args.name == 'all' else [args.name]):
         summary = run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
-                                 args.workers, args.out, args.pretrain)
+                                 args.workers, args.out, args.pretrain, args.reuse)
         for claim in summary['claims']:
             verdict = {True: 'HOLDS', False: 'does not hold', None: '(descriptive)'}[
                 claim['holds']]

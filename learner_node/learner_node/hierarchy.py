@@ -82,6 +82,8 @@ class SkillRunner:
         self.progress = Progress()
         self.steps = 0
         """Actions taken by this skill since the learner was made (checkpointed)."""
+        self.execution_return = 0.0
+        """The skill-level return of the current execution so far."""
         self._action = -1
         self._held = False
 
@@ -119,6 +121,7 @@ class SkillRunner:
         """Begin an execution in a situation; the first command."""
         self.reset_progress(f)
         self.steps += 1
+        self.execution_return = 0.0
         return self._command(self.learner.begin(self.skill.state(f)))
 
     def step(self, f: Features) -> tuple[Command | None, str]:
@@ -126,9 +129,11 @@ class SkillRunner:
         outcome = self.judge(f, self.skill.actions[self._action][2])
         if outcome != 'running':
             reward = STEP_REWARD + (SUCCESS_REWARD if outcome == 'success' else FAILURE_REWARD)
+            self.execution_return += reward
             self.learner.step(reward, None, terminal=True)
             return None, outcome
         self.steps += 1
+        self.execution_return += STEP_REWARD
         return self._command(self.learner.step(STEP_REWARD, self.skill.state(f))), outcome
 
     def abandon(self) -> None:
@@ -159,6 +164,12 @@ class HierarchicalAgent:
         self.episode_steps = 0
         self.episode_skill_use: Counter = Counter()
         """Executions started per skill in the current episode."""
+        self.episode_owning: Counter = Counter()
+        """Skills chosen while owning the ball in the current episode (Table 1)."""
+        self.episode_outcomes: Counter = Counter()
+        """Executions of the current episode that ended, per (skill, 'success'|'failure')."""
+        self.episode_skill_return: Counter = Counter()
+        """Sum of the skill-level returns of those executions, per skill (Figure 3)."""
         self.owning_choices: Counter = Counter()
         """Skills chosen while owning the ball, since the agent was made (Table 1)."""
         self._option_reward = 0.0
@@ -198,6 +209,7 @@ class HierarchicalAgent:
         self.skills[name].learner.learning = self.config.learn_skills
         if f.ball_in_fingers:
             self.owning_choices[name] += 1
+            self.episode_owning[name] += 1
         return self.skills[name].start(f)
 
     def _select(self, f: Features) -> Command:
@@ -225,6 +237,9 @@ class HierarchicalAgent:
         self._score = (f.goals_for, f.goals_against)
         self.episode_return, self.episode_steps = 0.0, 0
         self.episode_skill_use = Counter()
+        self.episode_owning = Counter()
+        self.episode_outcomes = Counter()
+        self.episode_skill_return = Counter()
         return self._act(f)
 
     def _take_reward(self, f: Features) -> None:
@@ -247,11 +262,20 @@ class HierarchicalAgent:
             if self.config.interrupt and self._should_interrupt(f):
                 runner.abandon()
             else:
-                command, _ = runner.step(f)
+                command = self._step_skill(runner, f)
                 if command is not None:
                     self.skill_age += 1
                     return command
         return self._select(f)
+
+    def _step_skill(self, runner: SkillRunner, f: Features) -> Command | None:
+        """One step of the running skill; None when it ended (its outcome and return counted)."""
+        command, outcome = runner.step(f)
+        if command is None:
+            name = runner.skill.name
+            self.episode_outcomes[name, outcome] += 1
+            self.episode_skill_return[name] += runner.execution_return
+        return command
 
     def _should_interrupt(self, f: Features) -> bool:
         allowed = self._allowed(f)
@@ -268,8 +292,7 @@ class HierarchicalAgent:
         self._take_reward(f)
         if self.active is not None:
             runner = self.skills[self.active]
-            command, _ = runner.step(f)
-            if command is not None:
+            if self._step_skill(runner, f) is not None:
                 runner.abandon()
         if self.selector.active:
             self.selector.step(self._option_reward, self._option_cycles, None, terminal=True)

@@ -47,6 +47,11 @@ def save_episode_plot(fig: Figure, ax: Axes, ylabel: str, title: str,
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc='lower right')
+    return save_png(fig, path)
+
+
+def save_png(fig: Figure, path: str | Path) -> Path:
+    """Lay a figure out and write it as PNG atomically; its path."""
     fig.tight_layout()
     path = Path(path)
     with atomic_path(path) as tmp:

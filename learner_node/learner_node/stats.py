@@ -64,8 +64,11 @@ class TestResult:
 
 
 def greater_welch(a: Sequence[float], b: Sequence[float]) -> TestResult:
-    """Welch's t-test (unequal variances), one-sided: whether mean(a) > mean(b)."""
-    if _constant(a) and _constant(b):
+    """Welch's t-test (unequal variances), one-sided: whether mean(a) > mean(b).
+
+    Undefined (reported as not holding) with fewer than two values on a side or no spread.
+    """
+    if min(len(a), len(b)) < 2 or (_constant(a) and _constant(b)):
         return TestResult("Welch's t-test, one-sided", math.nan, math.nan, False)
     result = stats.ttest_ind(a, b, equal_var=False, alternative='greater')
     return _result("Welch's t-test, one-sided", result)
@@ -96,6 +99,17 @@ def smoothed(curves: np.ndarray, window: int) -> np.ndarray:
     idx = np.arange(1, curves.shape[1] + 1)
     start = np.maximum(0, idx - window)
     return (sums[:, idx] - sums[:, start]) / (idx - start)
+
+
+def smoothed_ratio(numerators: np.ndarray, denominators: np.ndarray, window: int) -> np.ndarray:
+    """Each row's trailing sum of numerators over that of denominators, over ``window`` episodes.
+
+    The mean per event (e.g. return per execution of a skill) over the last ``window``
+    episodes, however many events each had; NaN where the window holds none.
+    """
+    num, den = smoothed(numerators, window), smoothed(denominators, window)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
 
 
 def band(curves: np.ndarray, confidence: float = CONFIDENCE) -> tuple[np.ndarray, np.ndarray,

@@ -30,14 +30,24 @@ from worldmodel_node.model import EpisodeEnd, WorldModel
 from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
 
 CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_against',
-              *(f'use_{name}' for name in SKILL_NAMES))
+              *(f'use_{name}' for name in SKILL_NAMES),
+              *(f'own_{name}' for name in SKILL_NAMES),
+              *(f'success_{name}' for name in SKILL_NAMES),
+              *(f'failure_{name}' for name in SKILL_NAMES),
+              *(f'skill_return_{name}' for name in SKILL_NAMES))
+"""Per episode: executions started (use_), chosen while owning the ball (own_), ended in
+success or failure, and the sum of the skill-level returns of those that ended."""
 
 
 def summary_row(summary: EpisodeSummary) -> list:
     """The CSV row of an episode."""
     return [summary.episode, summary.episode_return, summary.steps, summary.reason,
             summary.goals_for, summary.goals_against,
-            *(summary.skill_use[name] for name in SKILL_NAMES)]
+            *(summary.skill_use[name] for name in SKILL_NAMES),
+            *(summary.owning_use[name] for name in SKILL_NAMES),
+            *(summary.outcomes[name, 'success'] for name in SKILL_NAMES),
+            *(summary.outcomes[name, 'failure'] for name in SKILL_NAMES),
+            *(summary.skill_return[name] for name in SKILL_NAMES)]
 
 
 class HeadlessGame:
