@@ -17,6 +17,7 @@ from learner_node.experiments import (
     VARIANTS,
     Table,
     Task,
+    freeze,
     handcoded_episode,
     pretrained,
     read_results,
@@ -34,7 +35,7 @@ from learner_node.stats import (
     smoothed,
     smoothed_ratio,
 )
-from learner_node.trainer import CSV_FIELDS
+from learner_node.trainer import CSV_FIELDS, play_episode
 from sim_node.world import World
 
 
@@ -196,3 +197,16 @@ def test_results_read_back_and_bad_files_are_named(tmp_path: Path) -> None:
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
         read_results(tmp_path / 'fig1', 'fig1', 1)
+
+
+def test_a_frozen_agent_explores_and_learns_nothing() -> None:
+    agent = pretrained(Task('goals', 'learner_greedy', 3, 1, 20), AgentConfig())
+    freeze(agent)
+    learners = [agent.selector, *(r.learner for r in agent.skills.values())]
+    before = [learner.weights.copy() for learner in learners]
+    world = World(seed=3)
+    for _ in range(3):
+        play_episode(world, agent, 'goalkeeper')
+    assert all(learner.params.epsilon == 0.0 and not learner.learning for learner in learners)
+    assert all(np.array_equal(b, learner.weights) for b, learner in zip(before, learners,
+                                                                          strict=True))

@@ -12,8 +12,9 @@
 - ``fig3``: the skill-level return of shootGoal per execution in the static-goalkeeper game,
   with both levels learning, with the skills learning under random selection, and with the
   selection learning only (all from pre-trained skills).
-- ``goals``: goals per minute of game time against the static goalkeeper: the learner (after
-  ``--episodes`` of learning), the hand-coded player at full speed and at 1/3 speed.
+- ``goals``: goals per minute of game time against the static goalkeeper: the learner while it
+  learns (``--episodes``), the same learner playing as many episodes greedily afterwards (no
+  exploration, no learning), the hand-coded player at full speed and at 1/3 speed.
 
 Each (variant, seed) is one task, run in worker processes (``--workers``), each from its own
 seeds (pre-training world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is
@@ -102,6 +103,9 @@ class Setting:
     """The learner's kicker in the game."""
     pretrain_kicker: KickerConfig = NORMAL_KICKER
     """The learner's kicker while its skills are pre-trained alone."""
+    greedy_after: bool = False
+    """After the task's episodes of learning, play as many again greedily (no exploration, no
+    learning, at either level) and report only those."""
 
 
 def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
@@ -147,7 +151,20 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
         return [replace(handcoded_episode(world, setting.scenario, setting.speed), episode=i + 1)
                 for i in range(task.episodes)]
     agent = pretrained(task, setting.agent, setting.pretrain_kicker)
+    episodes = train(agent, world, setting.scenario, task.episodes)
+    if not setting.greedy_after:
+        return episodes
+    freeze(agent)
     return train(agent, world, setting.scenario, task.episodes)
+
+
+def freeze(agent: HierarchicalAgent) -> None:
+    """Make an agent act greedily at both levels and learn nothing (to evaluate its policy)."""
+    agent.config.learn_skills = agent.config.learn_selection = False
+    agent.config.random_selection = False
+    for learner in (agent.selector, *(r.learner for r in agent.skills.values())):
+        learner.params = replace(learner.params, epsilon=0.0)
+    agent.apply_switches()
 
 
 VARIANTS: dict[str, dict[str, Setting]] = {
@@ -171,6 +188,7 @@ VARIANTS: dict[str, dict[str, Setting]] = {
     },
     'goals': {
         'learner': Setting('goalkeeper', AgentConfig()),
+        'learner_greedy': Setting('goalkeeper', AgentConfig(), greedy_after=True),
         'handcoded_full_speed': Setting('goalkeeper'),
         'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
     },
@@ -360,22 +378,36 @@ def summarise_fig3(results: Results) -> dict:
     return {'claims': claims}
 
 
+PAPER_GOALS = {'learner': 0.75, 'handcoded_third_speed': 0.94, 'handcoded_full_speed': 1.37}
+"""Goals per minute in the paper (the learner on the real robot; whether it still explored
+there the paper does not say, so it stands beside both of ours)."""
+
+
 def summarise_goals(results: Results) -> dict:
-    """Goals per minute of game time of each player, with confidence intervals."""
+    """Goals per minute of game time of each player, with confidence intervals.
+
+    The claims are the paper's ordering: the hand-coded player scores more at full speed than
+    at 1/3 speed, and at 1/3 speed more than the learner (while learning, and greedy after).
+    """
     per_minute: dict[str, list[float]] = {}
     for (variant, _), t in sorted(results.items()):
         minutes = t['steps'].sum() * CYCLE_DT / 60.0
         per_minute.setdefault(variant, []).append(float(t['goals_for'].sum() / minutes))
-    test = (greater_welch(per_minute['learner'], per_minute['handcoded_third_speed'])
-            if len(per_minute['learner']) > 1 else None)
-    return {'claims': [_claim(
-        'goals per minute of game time against the static goalkeeper',
-        _intervals({k: np.array(v) for k, v in per_minute.items()}), test,
-        test_compares='learner > hand-coded at 1/3 speed', paper=PAPER_GOALS)]}
-
-
-PAPER_GOALS = {'learner': 0.75, 'handcoded_third_speed': 0.94, 'handcoded_full_speed': 1.37}
-"""Goals per minute in the paper (the learner on the real robot)."""
+    rates = {k: np.array(v) for k, v in per_minute.items()}
+    numbers = _intervals(rates)
+    claims = [_claim('goals per minute of game time against the static goalkeeper '
+                     '(descriptive)', numbers, None, paper=PAPER_GOALS),
+              _claim("mean return per episode of each player (descriptive; fig1's measure)",
+                     _intervals({v: _curves(results, v).mean(axis=1) for v in rates}), None)]
+    for better, worse in (('handcoded_full_speed', 'handcoded_third_speed'),
+                          ('handcoded_third_speed', 'learner'),
+                          ('handcoded_third_speed', 'learner_greedy')):
+        claims.append(_claim(
+            f'{better} scores more goals per minute than {worse}',
+            {better: numbers[better], worse: numbers[worse]},
+            greater_welch(rates[better], rates[worse]),
+            paper={k: PAPER_GOALS.get(k) for k in (better, worse)}))
+    return {'claims': claims}
 
 
 def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> dict:
