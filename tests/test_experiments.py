@@ -193,6 +193,18 @@ def test_results_read_back_and_bad_files_are_named(tmp_path: Path) -> None:
     reused = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
                             pretrain_executions=5, reuse=True)
     assert reused['reused'] is True
+    assert set(reused['diagnostics']['skills_and_selection']) >= {
+        'goal_for_by_last_kick', 'goal_against_by_last_kick'}
+    # A CSV of the previous version (no last_kick) still reads; attribution is left out.
+    for path in (tmp_path / 'fig1').glob('*.csv'):
+        with path.open(newline='') as f:
+            rows = [row[:-1] for row in csv.reader(f)]
+        with path.open('w', newline='') as f:
+            csv.writer(f).writerows(rows)
+    older = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                           pretrain_executions=5, reuse=True)
+    assert older['claims'] == reused['claims']
+    assert 'goal_for_by_last_kick' not in older['diagnostics']['skills_and_selection']
     bad = tmp_path / 'fig1' / 'handcoded_seed0.csv'
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):

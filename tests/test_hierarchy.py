@@ -134,13 +134,14 @@ def test_episode_counters_add_up_to_the_agent_totals() -> None:
 
     Owning choices and ended executions within executions started; an ended execution returns
     at most 99 (success) or -101 (failure); the owning choices summed over the episodes are the
-    agent's cumulative Table 1 counts.
+    agent's cumulative Table 1 counts; the last kick is a kicking skill's.
     """
     agent, world = HierarchicalAgent(seed=9), World(seed=9)
-    owning, ended = Counter(), 0
+    owning, ended, kicks = Counter(), 0, Counter()
     for _ in range(8):
         result = play_episode(world, agent, 'goalkeeper')
         owning += result.owning_use
+        kicks[result.last_kick] += 1
         for name in SKILL_NAMES:
             ok, bad = result.outcomes[name, 'success'], result.outcomes[name, 'failure']
             ended += ok + bad
@@ -148,3 +149,5 @@ def test_episode_counters_add_up_to_the_agent_totals() -> None:
             assert ok + bad <= result.skill_use[name]
             assert result.skill_return[name] <= 99.0 * ok - 101.0 * bad
     assert owning == agent.owning_choices and sum(owning.values()) > 0 and ended > 0
+    # Only the kicking skills kick; some episode had a kick.
+    assert set(kicks) <= {'', 'shootGoal', 'shootAway'} and set(kicks) - {''}

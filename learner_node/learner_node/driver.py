@@ -58,6 +58,8 @@ class EpisodeSummary:
     """Executions that ended, per (skill, 'success'|'failure')."""
     skill_return: Counter = field(default_factory=Counter)
     """Sum of the skill-level returns of the executions that ended, per skill."""
+    last_kick: str = ''
+    """The skill that last kicked the ball from the fingers ('' if none kicked)."""
 
 
 class LearnerDriver:
@@ -78,7 +80,7 @@ class LearnerDriver:
             a.episodes, a.episode_return, a.episode_steps, reason,
             self._score[0] - self._start_score[0], self._score[1] - self._start_score[1],
             Counter(a.episode_skill_use), Counter(a.episode_owning), Counter(a.episode_outcomes),
-            Counter(a.episode_skill_return)))
+            Counter(a.episode_skill_return), a.last_kick))
         self.in_episode = False
 
     def on_state(self, state: WorldStateData) -> DriverCommand:

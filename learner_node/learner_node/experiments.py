@@ -118,16 +118,19 @@ def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> Episod
         robot, max_v=robot.max_v * speed, max_omega=robot.max_omega * speed))
     model = reset(world, scenario, world.done or EpisodeEnd.NONE)
     start = score = (model.goals_for, model.goals_against)
-    episode_return, steps, use = 0.0, 0, Counter()
+    episode_return, steps, use, last_kick = 0.0, 0, Counter(), ''
     while world.done is None:
-        model = world.step(*player(model))
+        command = player(model)
+        if command[2] and model.ball_in_fingers:
+            last_kick = player.skill
+        model = world.step(*command)
         use[player.skill] += 1
         steps += 1
         now = (model.goals_for, model.goals_against)
         episode_return += cycle_reward(score, now)
         score = now
     return EpisodeSummary(0, episode_return, steps, world.done.name, score[0] - start[0],
-                          score[1] - start[1], use)
+                          score[1] - start[1], use, last_kick=last_kick)
 
 
 def pretrained(task: Task, config: AgentConfig,
@@ -205,11 +208,16 @@ def run_task(task: Task) -> tuple[Task, list[list]]:
     return task, [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
 
 
-def _table(rows: Sequence[Sequence]) -> Table:
+TEXT_FIELDS = ('reason', 'last_kick')
+OPTIONAL_FIELDS = ('last_kick',)
+"""Columns that CSVs of the previous version lack; their summaries leave out what needs them."""
+
+
+def _table(rows: Sequence[Sequence], header: Sequence[str] = CSV_FIELDS) -> Table:
     """A task's rows (as written or as read back from its CSV) as one array per column."""
-    columns = list(zip(*rows, strict=True)) if rows else [()] * len(CSV_FIELDS)
-    return {name: np.array(column, dtype=str if name == 'reason' else float)
-            for name, column in zip(CSV_FIELDS, columns, strict=True)}
+    columns = list(zip(*rows, strict=True)) if rows else [()] * len(header)
+    return {name: np.array(column, dtype=str if name in TEXT_FIELDS else float)
+            for name, column in zip(header, columns, strict=True)}
 
 
 def read_results(directory: Path, experiment: str, seeds: int) -> Results:
@@ -220,10 +228,11 @@ def read_results(directory: Path, experiment: str, seeds: int) -> Results:
             path = directory / f'{variant}_seed{seed}.csv'
             with path.open(newline='') as f:
                 rows = list(csv.reader(f))
-            if not rows or tuple(rows[0]) != CSV_FIELDS:
+            known = (CSV_FIELDS, tuple(f for f in CSV_FIELDS if f not in OPTIONAL_FIELDS))
+            if not rows or tuple(rows[0]) not in known:
                 raise ValueError(f'{path}: not an episode CSV of this version (header differs)')
             try:
-                results[(variant, seed)] = _table(rows[1:])
+                results[(variant, seed)] = _table(rows[1:], rows[0])
             except ValueError as error:
                 raise ValueError(f'{path}: {error}') from None
     return results
@@ -414,7 +423,8 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
     """How each learner's skills fare in the game over its last ``window`` episodes.
 
     Per skill: executions started per episode and the share of those that ended which
-    succeeded; per variant: the share of episodes ending in a goal for and against.
+    succeeded; per variant: the share of episodes ending in a goal for and against, and which
+    skill had last kicked the ball from the fingers when each kind of goal fell.
     """
     out = {}
     for variant in _variants(results):
@@ -434,6 +444,14 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
                         'episodes_goal_against': round(float(np.mean(
                             reasons == 'GOAL_AGAINST')), 3),
                         'skills': skills}
+        tables = [t for (v, _), t in sorted(results.items()) if v == variant]
+        if all('last_kick' in t for t in tables):
+            kicks = np.concatenate([t['last_kick'][-window:] for t in tables])
+            for reason in ('GOAL_FOR', 'GOAL_AGAINST'):
+                by = Counter(kicks[reasons == reason])
+                total = max(1, sum(by.values()))
+                out[variant][f'{reason.lower()}_by_last_kick'] = {
+                    k or 'no kick': round(n / total, 3) for k, n in by.most_common()}
     return out
 
 

@@ -170,6 +170,8 @@ class HierarchicalAgent:
         """Executions of the current episode that ended, per (skill, 'success'|'failure')."""
         self.episode_skill_return: Counter = Counter()
         """Sum of the skill-level returns of those executions, per skill (Figure 3)."""
+        self.last_kick = ''
+        """The skill that last kicked the ball from the fingers in the current episode."""
         self.owning_choices: Counter = Counter()
         """Skills chosen while owning the ball, since the agent was made (Table 1)."""
         self._option_reward = 0.0
@@ -240,6 +242,7 @@ class HierarchicalAgent:
         self.episode_owning = Counter()
         self.episode_outcomes = Counter()
         self.episode_skill_return = Counter()
+        self.last_kick = ''
         return self._act(f)
 
     def _take_reward(self, f: Features) -> None:
@@ -257,16 +260,25 @@ class HierarchicalAgent:
     def _act(self, f: Features) -> Command:
         self.total_steps += 1
         self.episode_steps += 1
-        if self.active is not None:
-            runner = self.skills[self.active]
-            if self.config.interrupt and self._should_interrupt(f):
-                runner.abandon()
-            else:
-                command = self._step_skill(runner, f)
-                if command is not None:
-                    self.skill_age += 1
-                    return command
-        return self._select(f)
+        command = self._continue(f)
+        if command is None:
+            command = self._select(f)
+        if command[2] and f.ball_in_fingers:
+            self.last_kick = self.active
+        return command
+
+    def _continue(self, f: Features) -> Command | None:
+        """The running skill's next command; None when none runs, it ended or is interrupted."""
+        if self.active is None:
+            return None
+        runner = self.skills[self.active]
+        if self.config.interrupt and self._should_interrupt(f):
+            runner.abandon()
+            return None
+        command = self._step_skill(runner, f)
+        if command is not None:
+            self.skill_age += 1
+        return command
 
     def _step_skill(self, runner: SkillRunner, f: Features) -> Command | None:
         """One step of the running skill; None when it ended (its outcome and return counted)."""

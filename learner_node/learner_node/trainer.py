@@ -34,9 +34,10 @@ CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_agains
               *(f'own_{name}' for name in SKILL_NAMES),
               *(f'success_{name}' for name in SKILL_NAMES),
               *(f'failure_{name}' for name in SKILL_NAMES),
-              *(f'skill_return_{name}' for name in SKILL_NAMES))
+              *(f'skill_return_{name}' for name in SKILL_NAMES), 'last_kick')
 """Per episode: executions started (use_), chosen while owning the ball (own_), ended in
-success or failure, and the sum of the skill-level returns of those that ended."""
+success or failure, the sum of the skill-level returns of those that ended, and the skill that
+last kicked the ball from the fingers (to whom a goal goes)."""
 
 
 def summary_row(summary: EpisodeSummary) -> list:
@@ -47,7 +48,7 @@ def summary_row(summary: EpisodeSummary) -> list:
             *(summary.owning_use[name] for name in SKILL_NAMES),
             *(summary.outcomes[name, 'success'] for name in SKILL_NAMES),
             *(summary.outcomes[name, 'failure'] for name in SKILL_NAMES),
-            *(summary.skill_return[name] for name in SKILL_NAMES)]
+            *(summary.skill_return[name] for name in SKILL_NAMES), summary.last_kick]
 
 
 class HeadlessGame:
