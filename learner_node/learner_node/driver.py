@@ -68,19 +68,22 @@ class LearnerDriver:
     def __init__(self, agent: HierarchicalAgent) -> None:
         self.agent = agent
         self.in_episode = False
-        self.finished: list[EpisodeSummary] = []
-        """Episodes finished since the driver was made, in order."""
+        self.finished_count = 0
+        """Episodes finished since the driver was made."""
+        self.last: EpisodeSummary | None = None
+        """The last of them (only the last is kept: a driver runs for a robot's life)."""
         self.safety_stops = 0
         self._start_score = (0, 0)
         self._score = (0, 0)
 
     def _finish(self, reason: str) -> None:
         a = self.agent
-        self.finished.append(EpisodeSummary(
+        self.finished_count += 1
+        self.last = EpisodeSummary(
             a.episodes, a.episode_return, a.episode_steps, reason,
             self._score[0] - self._start_score[0], self._score[1] - self._start_score[1],
             Counter(a.episode_skill_use), Counter(a.episode_owning), Counter(a.episode_outcomes),
-            Counter(a.episode_skill_return), a.last_kick))
+            Counter(a.episode_skill_return), a.last_kick)
         self.in_episode = False
 
     def on_state(self, state: WorldStateData) -> DriverCommand:

@@ -127,14 +127,14 @@ class LearnerNode(Node):
 
     def _on_state(self, msg: WorldState) -> None:
         state = world_state_from_msg(msg)
-        finished = len(self.driver.finished)
+        finished = self.driver.finished_count
         decision = self.driver.on_state(state)
         self._publish(msg, state, decision)
         if decision.safety_stop:
             self.get_logger().warning('world state stale or invalid: stopping the robot',
                                       throttle_duration_sec=2.0)
-        if len(self.driver.finished) > finished:
-            done = self.driver.finished[-1]
+        if self.driver.finished_count > finished:
+            done = self.driver.last
             self._episodes.publish(summary_to_msg(done, msg))
             self.get_logger().info(f'episode {done.episode}: {done.reason}, return '
                                    f'{done.episode_return:.0f} in {done.steps} cycles')
@@ -155,8 +155,8 @@ class LearnerNode(Node):
             header=msg.header, cycle=msg.cycle, episode=a.episodes, source=msg.source,
             active_skill=a.active or '', skill_age=a.skill_age, skill_names=list(SKILL_NAMES),
             episode_return=a.episode_return, episode_steps=a.episode_steps,
-            last_episode_return=(self.driver.finished[-1].episode_return
-                                 if self.driver.finished else 0.0),
+            last_episode_return=(self.driver.last.episode_return
+                                 if self.driver.last else 0.0),
             total_steps=a.total_steps, learn_skills=a.config.learn_skills,
             learn_selection=a.config.learn_selection,
             random_selection=a.config.random_selection,

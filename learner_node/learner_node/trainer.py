@@ -76,8 +76,8 @@ class HeadlessGame:
 
     def play(self, episodes: int) -> list[EpisodeSummary]:
         """Run until ``episodes`` more episodes have finished; their summaries."""
-        target = len(self.driver.finished) + episodes
-        while True:
+        results: list[EpisodeSummary] = []
+        while len(results) < episodes:
             if self._command is not None:  # the answer to the current model moves the world
                 c = self._command
                 self._model = (self._reset(self.world.done) if self.world.done is not None
@@ -85,9 +85,11 @@ class HeadlessGame:
             state = self.processor.process(self._model, self._model.stamp)
             if isinstance(state, Rejected):
                 raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+            finished = self.driver.finished_count
             self._command = self.driver.on_state(state)
-            if len(self.driver.finished) >= target:
-                return self.driver.finished[target - episodes:target]
+            if self.driver.finished_count > finished:
+                results.append(self.driver.last)
+        return results
 
 
 def play_episode(world: World, agent: HierarchicalAgent, scenario: str) -> EpisodeSummary:
