@@ -13,6 +13,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+from listeners import Listener, Watcher
 
 from soccer_bringup.cli.api.ament import apply_graph_defaults
 from soccer_bringup.processes import Child
@@ -79,3 +80,19 @@ def wait_until(condition: Callable[[], bool], timeout: float, interval: float = 
             return False
         time.sleep(interval)
     return True
+
+
+@pytest.fixture
+def listener(ros_domain: int) -> Iterator[Listener]:
+    """An in-test node keeping every world model, in the test's domain; closed afterwards."""
+    node = Listener()
+    yield node
+    node.close()
+
+
+@pytest.fixture
+def watcher(ros_domain: int) -> Iterator[Watcher]:
+    """An in-test node that does not subscribe to world_model, so sim_node waits for the graph."""
+    node = Watcher()
+    yield node
+    node.close()

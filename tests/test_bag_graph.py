@@ -13,11 +13,12 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT, ROS2, wait_until
+from listeners import Watcher
 from PIL import Image
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from test_bags import world_models, write_bag
-from test_learner_graph import Watcher, start_graph
+from test_learner_graph import start_graph
 
 from learner_node.checkpoint import save
 from learner_node.hierarchy import HierarchicalAgent
@@ -34,27 +35,20 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 SAMPLE = ROOT / 'bags' / 'sample'
 
 
-@pytest.fixture
-def listener(ros_domain: int) -> Watcher:
-    watcher = Watcher()
-    yield watcher
-    watcher.close()
-
-
 def test_play_republishes_every_message_with_its_timing(
-        listener: Watcher, ros_env: dict[str, str], tmp_path: Path) -> None:
+        watcher: Watcher, ros_env: dict[str, str], tmp_path: Path) -> None:
     models = world_models(20)
     write_bag(tmp_path / 'b', models)
     got: list[tuple[float, WorldModel]] = []
     clock: list[Clock] = []
-    listener.node.create_subscription(WorldModel, WORLD_MODEL,
+    watcher.node.create_subscription(WorldModel, WORLD_MODEL,
                                       lambda m: got.append((time.monotonic(), m)), STREAM_QOS)
-    listener.node.create_subscription(Clock, '/clock', clock.append, CLOCK_QOS)
+    watcher.node.create_subscription(Clock, '/clock', clock.append, CLOCK_QOS)
     play = Child('play', [ROS2, 'bag', 'play', str(tmp_path / 'b'), '--rate', '2',
                           '--clock', '50', '--delay', '1.5'], env=ros_env, out=None)
     try:
-        assert listener.spin_until(lambda: len(got) == 20, 30.0), play.output()
-        assert listener.spin_until(lambda: play.poll() is not None, 10.0)
+        assert watcher.spin_until(lambda: len(got) == 20, 30.0), play.output()
+        assert watcher.spin_until(lambda: play.poll() is not None, 10.0)
     finally:
         play.stop()
     assert play.poll() == 0, play.output()
@@ -67,11 +61,11 @@ def test_play_republishes_every_message_with_its_timing(
 
 
 def test_a_recorder_killed_mid_recording_leaves_a_readable_bag(
-        spawn: Callable[..., Child], listener: Watcher, tmp_path: Path,
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path,
         ros_env: dict[str, str]) -> None:
     bag = tmp_path / 'killed'
     recorder = spawn('recorder', ROS2, 'bag', 'record', '-o', str(bag), 'world_model', 'command')
-    start_graph(spawn, listener,
+    start_graph(spawn, watcher,
                 ['-p', 'mode:=lockstep', '-p', 'min_subscribers:=2',
                  '-p', 'episode_timeout:=5.0'], [], ['-p', 'stale_timeout:=5.0'])
     # Several chunks' worth of the graph (256 KiB each), then kill -9.
@@ -93,7 +87,7 @@ def test_a_recorder_killed_mid_recording_leaves_a_readable_bag(
 
 
 def test_replaying_recorded_world_models_reproduces_the_commands(
-        spawn: Callable[..., Child], listener: Watcher, tmp_path: Path,
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path,
         ros_env: dict[str, str]) -> None:
     """Learning off, same checkpoint and seed: the replayed graph answers as it did live."""
     agent = HierarchicalAgent(seed=4)
@@ -104,7 +98,7 @@ def test_replaying_recorded_world_models_reproduces_the_commands(
     bag = tmp_path / 'live'
     shutil.copy(pristine, tmp_path / 'live.npz')
     recorder = spawn('recorder', ROS2, 'bag', 'record', '-o', str(bag), 'world_model', 'command')
-    live = start_graph(spawn, listener,
+    live = start_graph(spawn, watcher,
                        ['-p', 'mode:=lockstep', '-p', 'min_subscribers:=2', '-p', 'seed:=3',
                         '-p', 'episode_timeout:=6.0'],
                        [*learner_args, '-p', f'checkpoint:={tmp_path / "live.npz"}'],
@@ -119,14 +113,14 @@ def test_replaying_recorded_world_models_reproduces_the_commands(
     assert len(recorded) > 150
 
     replayed: list[Command] = []
-    listener.node.create_subscription(Command, COMMAND, replayed.append, 1000)
+    watcher.node.create_subscription(Command, COMMAND, replayed.append, 1000)
     shutil.copy(pristine, tmp_path / 'replay.npz')
-    start_graph(spawn, listener, None,
+    start_graph(spawn, watcher, None,
                 [*learner_args, '-p', f'checkpoint:={tmp_path / "replay.npz"}'],
                 ['-p', 'stale_timeout:=5.0'])
     play = spawn('play', ROS2, 'bag', 'play', str(bag), '--topics', '/world_model',
                  '--delay', '1.5')
-    assert listener.spin_until(lambda: len(replayed) >= len(recorded), 120.0), play.output()
+    assert watcher.spin_until(lambda: len(replayed) >= len(recorded), 120.0), play.output()
     assert [(c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in replayed] == [
         (c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in recorded]
 

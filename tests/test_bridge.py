@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from conftest import ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
-from test_graph import Listener
+from listeners import Listener
 from test_learner_graph import _save, _weights
 from test_protocol import _mutations
 
@@ -41,13 +41,6 @@ def ports(ros_domain: int) -> tuple[int, int]:
     """(bridge port, robot port) of this test's own, next to its ROS domain."""
     base = 24000 + 10 * ros_domain
     return base, base + 1
-
-
-@pytest.fixture
-def listener(ros_domain: int) -> Listener:
-    watcher = Listener()
-    yield watcher
-    watcher.close()
 
 
 def start_bridge(spawn: Callable[..., Child], ports: tuple[int, int], *args: str) -> Child:

@@ -14,11 +14,8 @@ import time
 from collections.abc import Callable
 
 import pytest
-import rclpy
 from conftest import ROS2, wait_until
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from listeners import Listener
 
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel
@@ -36,42 +33,6 @@ def start_sim(spawn: Callable[..., Child], *ros_args: str) -> Child:
     sim = spawn('sim_node', ROS2, 'run', 'sim_node', 'sim_node', '--ros-args', *ros_args)
     assert wait_until(lambda: 'simulating' in sim.output(), 20.0), sim.output()
     return sim
-
-
-class Listener:
-    """An in-test node that keeps every world model it receives."""
-
-    def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(args=[], context=self.context)
-        self.node = Node('test_listener', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.models: list[WorldModel] = []
-        self._models_subscription = self.node.create_subscription(
-            WorldModel, WORLD_MODEL, self.models.append, STREAM_QOS)
-
-    def spin_until(self, condition: Callable[[], bool], timeout: float) -> bool:
-        """Spin until ``condition()`` holds or ``timeout`` seconds pass."""
-        deadline = time.monotonic() + timeout
-        while not condition():
-            if time.monotonic() > deadline:
-                return False
-            self.executor.spin_once(timeout_sec=0.05)
-        return True
-
-    def close(self) -> None:
-        """Destroy the node and its context."""
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
-
-@pytest.fixture
-def listener(ros_domain: int) -> Listener:
-    listener = Listener()
-    yield listener
-    listener.close()
 
 
 def test_world_model_and_command_cross_between_processes(

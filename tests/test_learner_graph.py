@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from conftest import ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
-from test_graph import Listener, ros2
+from listeners import Listener, Watcher
+from test_graph import ros2
 
 from learner_node.checkpoint import load, save
 from learner_node.hierarchy import HierarchicalAgent
@@ -35,36 +36,18 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 EPISODE_LINE = re.compile(r'episode (\d+): (\w+), return (-?\d+) in (\d+) cycles')
 
 
-class Watcher(Listener):
-    """A test node that does not subscribe to world_model.
-
-    So sim_node waits for the graph's own subscriber, worldmodel_node, before its first cycle.
-    """
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.node.destroy_subscription(self._models_subscription)
-
-
-@pytest.fixture
-def listener(ros_domain: int) -> Watcher:
-    watcher = Watcher()
-    yield watcher
-    watcher.close()
-
-
-def start_graph(spawn: Callable[..., Child], listener: Listener, sim_args: list[str] | None,
+def start_graph(spawn: Callable[..., Child], watcher: Listener, sim_args: list[str] | None,
                 learner_args: list[str], worldmodel_args: list[str] = ()) -> dict[str, Child]:
     """Learner and world-model node first; the simulator (unless None) once they connect."""
     learner = spawn('learner_node', ROS2, 'run', 'learner_node', 'learner_node', '--ros-args',
                     *learner_args)
     worldmodel = spawn('worldmodel_node', ROS2, 'run', 'worldmodel_node', 'worldmodel_node',
                        '--ros-args', *worldmodel_args)
-    node = listener.node
-    assert listener.spin_until(
+    node = watcher.node
+    assert watcher.spin_until(
         lambda: node.count_publishers('/' + WORLD_STATE) >= 1
         and node.count_subscribers('/' + WORLD_STATE) >= 1, 30.0), learner.output()
-    listener.spin_until(lambda: False, 1.0)  # their own discovery of each other (< 1 s here)
+    watcher.spin_until(lambda: False, 1.0)  # their own discovery of each other (< 1 s here)
     if sim_args is None:
         return {'learner': learner, 'worldmodel': worldmodel}
     sim = spawn('sim_node', ROS2, 'run', 'sim_node', 'sim_node', '--ros-args', *sim_args)
@@ -76,7 +59,7 @@ def graph_episodes(learner: Child) -> list[tuple[int, str, int, int]]:
 
 
 def test_lockstep_graph_equals_the_headless_trainer(spawn: Callable[..., Child],
-                                                    listener: Listener, tmp_path: Path) -> None:
+                                                    watcher: Watcher, tmp_path: Path) -> None:
     """Pre-trained skills (so that goals happen), then 20 episodes both ways, cycle for cycle."""
     episodes, checkpoint = 20, tmp_path / 'pretrained.npz'
     pretrained = HierarchicalAgent(seed=4)
@@ -90,7 +73,7 @@ def test_lockstep_graph_equals_the_headless_trainer(spawn: Callable[..., Child],
     assert {reason for _, reason, _, _ in headless} >= {'GOAL_FOR', 'TIMEOUT'}
 
     procs = start_graph(
-        spawn, listener,
+        spawn, watcher,
         ['-p', 'mode:=lockstep', '-p', 'seed:=3', '-p', 'scenario:=goalkeeper',
          '-p', 'episode_timeout:=20.0', '-p', 'lockstep_timeout:=5.0'],
         ['-p', f'checkpoint:={checkpoint}', '-p', 'checkpoint_every:=0'],
@@ -103,24 +86,24 @@ def test_lockstep_graph_equals_the_headless_trainer(spawn: Callable[..., Child],
 
 
 def test_stale_input_gets_a_stop_at_once_and_learning_carries_on(
-        spawn: Callable[..., Child], listener: Listener, tmp_path: Path,
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path,
         ros_env: dict[str, str]) -> None:
     commands: list[tuple[float, Command]] = []
     states: list[tuple[float, WorldState]] = []
-    listener.node.create_subscription(Command, COMMAND,
+    watcher.node.create_subscription(Command, COMMAND,
                                       lambda m: commands.append((time.monotonic(), m)), 10)
-    listener.node.create_subscription(WorldState, WORLD_STATE,
+    watcher.node.create_subscription(WorldState, WORLD_STATE,
                                       lambda m: states.append((time.monotonic(), m)), STREAM_QOS)
     checkpoint = tmp_path / 'learner.npz'
-    procs = start_graph(spawn, listener, ['-p', 'scenario:=approachBall'],
+    procs = start_graph(spawn, watcher, ['-p', 'scenario:=approachBall'],
                         ['-p', f'checkpoint:={checkpoint}', '-p', 'checkpoint_every:=1'])
-    assert listener.spin_until(lambda: len(commands) >= 20, 30.0), procs['learner'].output()
+    assert watcher.spin_until(lambda: len(commands) >= 20, 30.0), procs['learner'].output()
     # Each command answers the cycle of a world state, within a cycle.
     answered = {m.cycle for _, m in commands}
     assert {m.cycle for _, m in states if m.valid} - answered <= {states[-1][1].cycle}
     procs['sim'].stop()
     stopped = time.monotonic()
-    assert listener.spin_until(lambda: commands and commands[-1][1].safety_stop, 5.0)
+    assert watcher.spin_until(lambda: commands and commands[-1][1].safety_stop, 5.0)
     stop_at, stop = commands[-1]
     assert (stop.v, stop.omega, stop.kick) == (0.0, 0.0, False)
     assert stop_at - stopped < 0.6
@@ -138,14 +121,14 @@ def _weights(path: Path) -> dict[str, np.ndarray]:
         return {k: data[k].copy() for k in data.files if k != 'meta'}
 
 
-def _save(listener: Listener, path: Path) -> None:
+def _save(watcher: Listener, path: Path) -> None:
     """Ask the running learner to save itself to ``path`` (the ~/save service)."""
-    client = listener.node.create_client(SaveCheckpoint, '/learner_node/save')
-    assert listener.spin_until(client.service_is_ready, 20.0)
+    client = watcher.node.create_client(SaveCheckpoint, '/learner_node/save')
+    assert watcher.spin_until(client.service_is_ready, 20.0)
     future = client.call_async(SaveCheckpoint.Request(path=str(path)))
-    assert listener.spin_until(future.done, 20.0)
+    assert watcher.spin_until(future.done, 20.0)
     assert future.result().success, future.result().message
-    listener.node.destroy_client(client)
+    watcher.node.destroy_client(client)
 
 
 def _pretrained(tmp_path: Path, executions: int = 150) -> Path:
@@ -155,17 +138,17 @@ def _pretrained(tmp_path: Path, executions: int = 150) -> Path:
 
 
 def test_bad_input_is_counted_and_teaches_the_learner_nothing(
-        spawn: Callable[..., Child], listener: Listener, tmp_path: Path) -> None:
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path) -> None:
     """NaN, out-of-field and nonsense world models: diagnostics count them, weights stay."""
     checkpoint = _pretrained(tmp_path, 30)
     diagnostics: list[DiagnosticArray] = []
     commands: list[Command] = []
-    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
-    listener.node.create_subscription(Command, COMMAND, commands.append, 10)
-    injector = listener.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
-    procs = start_graph(spawn, listener, None, ['-p', f'checkpoint:={checkpoint}'],
+    watcher.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    watcher.node.create_subscription(Command, COMMAND, commands.append, 10)
+    injector = watcher.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+    procs = start_graph(spawn, watcher, None, ['-p', f'checkpoint:={checkpoint}'],
                         ['-p', 'diagnostics_period:=0.2'])
-    assert listener.spin_until(lambda: injector.get_subscription_count() >= 1, 10.0)
+    assert watcher.spin_until(lambda: injector.get_subscription_count() >= 1, 10.0)
     world = World(seed=8)
     good = world_model_to_msg(reset(world, 'goalkeeper', EpisodeEnd.NONE), 'field')
     for i in range(60):
@@ -178,7 +161,7 @@ def test_bad_input_is_counted_and_teaches_the_learner_nothing(
         else:
             bad.last_episode_end = 77  # no such end
         injector.publish(bad)
-        listener.spin_until(lambda: False, 0.01)
+        watcher.spin_until(lambda: False, 0.01)
 
     def counts() -> dict[str, int]:
         if not diagnostics:
@@ -186,9 +169,9 @@ def test_bad_input_is_counted_and_teaches_the_learner_nothing(
         return {kv.key: int(kv.value) for kv in diagnostics[-1].status[0].values
                 if kv.value.isdigit()}
 
-    assert listener.spin_until(lambda: counts().get('rejected_non_finite', 0) >= 20
+    assert watcher.spin_until(lambda: counts().get('rejected_non_finite', 0) >= 20
                                and counts().get('rejected_out_of_field', 0) >= 20, 10.0), counts()
-    _save(listener, tmp_path / 'after_bad.npz')
+    _save(watcher, tmp_path / 'after_bad.npz')
     after_bad = _weights(tmp_path / 'after_bad.npz')
     assert all(np.array_equal(after_bad[k], v) for k, v in _weights(checkpoint).items())
     assert all(c.safety_stop and c.v == 0.0 for c in commands)
@@ -198,22 +181,22 @@ def test_bad_input_is_counted_and_teaches_the_learner_nothing(
     model = good
     injector.publish(model)
     for _ in range(40):
-        listener.spin_until(lambda: False, 0.02)
+        watcher.spin_until(lambda: False, 0.02)
         model = world_model_to_msg(world.step(0.5, 0.0, False), 'field')
         injector.publish(model)
-    listener.spin_until(lambda: False, 0.5)
-    _save(listener, tmp_path / 'after_good.npz')
+    watcher.spin_until(lambda: False, 0.5)
+    _save(watcher, tmp_path / 'after_good.npz')
     after_good = _weights(tmp_path / 'after_good.npz')
     assert any(not np.array_equal(after_good[k], v) for k, v in after_bad.items())
 
 
 def test_a_killed_learner_resumes_from_its_last_checkpoint(
-        spawn: Callable[..., Child], listener: Listener, tmp_path: Path) -> None:
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path) -> None:
     """Kill -9 mid-run; the restarted learner carries on its episode count, losing <= every."""
     checkpoint, every = tmp_path / 'learner.npz', 2
     learner_args = ['-p', f'checkpoint:={checkpoint}', '-p', f'checkpoint_every:={every}']
     procs = start_graph(
-        spawn, listener,
+        spawn, watcher,
         ['-p', 'mode:=lockstep', '-p', 'scenario:=goalkeeper', '-p', 'episode_timeout:=2.0'],
         learner_args, ['-p', 'stale_timeout:=5.0'])
     assert wait_until(lambda: len(graph_episodes(procs['learner'])) >= 5, 60.0), (
@@ -234,19 +217,19 @@ def test_a_killed_learner_resumes_from_its_last_checkpoint(
 
 
 def test_switching_skill_learning_off_at_runtime(
-        spawn: Callable[..., Child], listener: Listener, tmp_path: Path,
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path,
         ros_env: dict[str, str]) -> None:
     """After ``ros2 param set ... learn_skills false`` and one more skill, skills stay put."""
     checkpoint = _pretrained(tmp_path, 30)
     statuses: list[LearnerStatus] = []
-    listener.node.create_subscription(LearnerStatus, 'learner_status', statuses.append,
+    watcher.node.create_subscription(LearnerStatus, 'learner_status', statuses.append,
                                       STREAM_QOS)
     procs = start_graph(
-        spawn, listener,
+        spawn, watcher,
         ['-p', 'mode:=lockstep', '-p', 'scenario:=goalkeeper', '-p', 'episode_timeout:=10.0'],
         ['-p', f'checkpoint:={checkpoint}', '-p', 'checkpoint_every:=0'],
         ['-p', 'stale_timeout:=5.0'])
-    assert listener.spin_until(lambda: len(statuses) > 50, 30.0), procs['learner'].output()
+    assert watcher.spin_until(lambda: len(statuses) > 50, 30.0), procs['learner'].output()
     result = ros2(ros_env, 'param', 'set', '/learner_node', 'learn_skills', 'false')
     assert result.returncode == 0, result.stderr
     assert wait_until(lambda: 'learn_skills now False' in procs['learner'].output(), 5.0)
@@ -255,11 +238,11 @@ def test_switching_skill_learning_off_at_runtime(
     def skills_begun_since(index: int) -> int:
         return sum(1 for s in statuses[index:] if s.skill_age == 0 and s.active_skill)
 
-    assert listener.spin_until(lambda: skills_begun_since(count) >= 2, 30.0)
-    _save(listener, tmp_path / 'b.npz')
+    assert watcher.spin_until(lambda: skills_begun_since(count) >= 2, 30.0)
+    _save(watcher, tmp_path / 'b.npz')
     count = len(statuses)
-    assert listener.spin_until(lambda: skills_begun_since(count) >= 10, 60.0)
-    _save(listener, tmp_path / 'c.npz')
+    assert watcher.spin_until(lambda: skills_begun_since(count) >= 10, 60.0)
+    _save(watcher, tmp_path / 'c.npz')
     b, c = _weights(tmp_path / 'b.npz'), _weights(tmp_path / 'c.npz')
     assert all(np.array_equal(b[k], c[k]) for k in b if k.startswith('skill_'))
     assert not np.array_equal(b['selector'], c['selector'])  # the selection still learns

@@ -10,7 +10,8 @@ from collections.abc import Callable
 
 import pytest
 from conftest import ROS2
-from test_graph import Listener, ros2, start_sim
+from listeners import Listener
+from test_graph import ros2, start_sim
 
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import Command, WorldModel
@@ -18,13 +19,6 @@ from soccer_interfaces.srv import ResetEpisode
 from worldmodel_node.topics import COMMAND, COMMAND_QOS
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(180)]
-
-
-@pytest.fixture
-def listener(ros_domain: int) -> Listener:
-    listener = Listener()
-    yield listener
-    listener.close()
 
 
 @pytest.mark.slow

@@ -9,7 +9,8 @@ from collections.abc import Callable
 import pytest
 from conftest import ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from test_graph import Listener, ros2, start_sim
+from listeners import Listener
+from test_graph import ros2, start_sim
 
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel, WorldState
