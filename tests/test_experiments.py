@@ -186,13 +186,15 @@ def test_fig3_return_per_execution_on_known_data() -> None:
 
 
 def test_results_read_back_and_bad_files_are_named(tmp_path: Path) -> None:
-    run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path, pretrain_executions=5)
+    first = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                           pretrain_executions=5)
     results = read_results(tmp_path / 'fig1', 'fig1', 1)
     assert results[('handcoded', 0)]['return'].shape == (3,)
     assert set(results[('selection_only', 0)]) == set(CSV_FIELDS)
     reused = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
                             pretrain_executions=5, reuse=True)
-    assert reused['reused'] is True
+    assert reused['reused'] is True and reused['played_seconds'] == first['played_seconds']
+    assert reused['claims'] == first['claims']
     assert set(reused['diagnostics']['skills_and_selection']) >= {
         'goal_for_by_last_kick', 'goal_against_by_last_kick'}
     # A CSV of the previous version (no last_kick) still reads; attribution is left out.

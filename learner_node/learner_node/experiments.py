@@ -557,15 +557,18 @@ def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Pa
     return results
 
 
-def _has_run(directory: Path, seeds: int, episodes: int, pretrain_executions: int) -> bool:
-    """Whether an experiment's outputs in ``directory`` are of these seeds and lengths."""
+def _previous_run(directory: Path, seeds: int, episodes: int,
+                  pretrain_executions: int) -> dict | None:
+    """The summary in ``directory`` when its episodes are of these seeds and lengths."""
     try:
         done = json.loads((directory / 'summary.json').read_text())
     except (OSError, ValueError):
-        return False
-    return isinstance(done, dict) and (done.get('seeds'), done.get('episodes'),
-                                       done.get('pretrain_executions')) == (
-        seeds, episodes, pretrain_executions)
+        return None
+    if not isinstance(done, dict) or (done.get('seeds'), done.get('episodes'),
+                                      done.get('pretrain_executions')) != (
+            seeds, episodes, pretrain_executions):
+        return None
+    return done
 
 
 def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
@@ -574,26 +577,30 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
 
     A derived experiment reads its source's episodes, running the source first unless its
     outputs in ``out`` are of the same seeds, episodes and pre-training; with ``reuse`` any
-    experiment does so (to summarise and plot again without playing again).
+    experiment does so (to summarise and plot again without playing again). ``played_seconds``
+    is the wall time the episodes took to play, whenever that was.
     """
     directory = out / name
     start = time.monotonic()
     source = DERIVED.get(name, name)
-    reused = (reuse or name in DERIVED) and _has_run(out / source, seeds, episodes,
-                                                     pretrain_executions)
-    if reused:
+    previous = ((reuse or name in DERIVED)
+                and _previous_run(out / source, seeds, episodes, pretrain_executions))
+    if previous:
         results = read_results(out / source, source, seeds)
+        played = previous.get('played_seconds', previous.get('wall_seconds'))
     elif name in DERIVED:
-        run_experiment(source, seeds, episodes, workers, out, pretrain_executions)
+        played = run_experiment(source, seeds, episodes, workers, out,
+                                pretrain_executions)['played_seconds']
         results = read_results(out / source, source, seeds)
     else:
         results = _run_tasks(name, seeds, episodes, workers, directory, pretrain_executions)
-    extra = {'episodes_from': str(out / source), 'reused': reused}
+        played = round(time.monotonic() - start, 1)
     summary = SUMMARIES[name](results)
     summary['diagnostics'] = diagnostics(results, VARIANTS[source],
                                          min(WINDOW, max(1, episodes // 2)))
     summary.update(experiment=name, seeds=seeds, episodes=episodes, workers=workers,
-                   pretrain_executions=pretrain_executions, **extra)
+                   pretrain_executions=pretrain_executions, episodes_from=str(out / source),
+                   reused=bool(previous), played_seconds=played)
     directory.mkdir(parents=True, exist_ok=True)
     summary['plot'] = str(plot_experiment(name, results, summary, directory))
     summary['wall_seconds'] = round(time.monotonic() - start, 1)
@@ -631,7 +638,8 @@ def main(argv: list[str] | None = None) -> int:
             verdict = {True: 'HOLDS', False: 'does not hold', None: '(descriptive)'}[
                 claim['holds']]
             print(f"{name}: {claim['claim']}: {verdict}")
-        print(f'{name}: {summary["wall_seconds"]} s; outputs in {args.out / name}')
+        print(f'{name}: {summary["wall_seconds"]} s (episodes played in '
+              f'{summary["played_seconds"]} s); outputs in {args.out / name}')
     return 0
 
 
