@@ -185,32 +185,40 @@ def test_fig3_return_per_execution_on_known_data() -> None:
     assert claims[2]['numbers']['selection_only']['mean'] == 0.0
 
 
-def test_results_read_back_and_bad_files_are_named(tmp_path: Path) -> None:
+def test_a_stopped_run_resumes_and_bad_files_are_named(tmp_path: Path) -> None:
     first = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
                            pretrain_executions=5)
-    results = read_results(tmp_path / 'fig1', 'fig1', 1)
+    directory = tmp_path / 'fig1'
+    results = read_results(directory, 'fig1', 1)
     assert results[('handcoded', 0)]['return'].shape == (3,)
     assert set(results[('selection_only', 0)]) == set(CSV_FIELDS)
-    reused = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
-                            pretrain_executions=5, reuse=True)
-    assert reused['reused'] is True and reused['played_seconds'] == first['played_seconds']
-    assert reused['claims'] == first['claims']
-    assert set(reused['diagnostics']['skills_and_selection']) >= {
+    assert first['resumed_tasks'] == 0
+    # A run stopped after two of its three tasks: resuming plays only the third.
+    (directory / 'selection_only_seed0.csv').unlink()
+    resumed = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                             pretrain_executions=5, resume=True)
+    assert resumed['resumed_tasks'] == 2 and resumed['claims'] == first['claims']
+    assert set(resumed['diagnostics']['skills_and_selection']) >= {
         'goal_for_by_last_kick', 'goal_against_by_last_kick'}
+    # Other lengths are not resumed from: everything is played again.
+    longer = run_experiment('fig1', seeds=1, episodes=4, workers=1, out=tmp_path,
+                            pretrain_executions=5, resume=True)
+    assert longer['resumed_tasks'] == 0
+    assert read_results(directory, 'fig1', 1)[('handcoded', 0)]['return'].shape == (4,)
     # A CSV of the previous version (no last_kick) still reads; attribution is left out.
-    for path in (tmp_path / 'fig1').glob('*.csv'):
+    for path in directory.glob('*.csv'):
         with path.open(newline='') as f:
             rows = [row[:-1] for row in csv.reader(f)]
         with path.open('w', newline='') as f:
             csv.writer(f).writerows(rows)
-    older = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
-                           pretrain_executions=5, reuse=True)
-    assert older['claims'] == reused['claims']
+    older = run_experiment('fig1', seeds=1, episodes=4, workers=1, out=tmp_path,
+                           pretrain_executions=5, resume=True)
+    assert older['resumed_tasks'] == 3 and older['claims'] == longer['claims']
     assert 'goal_for_by_last_kick' not in older['diagnostics']['skills_and_selection']
-    bad = tmp_path / 'fig1' / 'handcoded_seed0.csv'
+    bad = directory / 'handcoded_seed0.csv'
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
-        read_results(tmp_path / 'fig1', 'fig1', 1)
+        read_results(directory, 'fig1', 1)
 
 
 def test_a_frozen_agent_explores_and_learns_nothing() -> None:

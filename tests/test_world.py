@@ -206,6 +206,38 @@ def test_ball_never_leaves_the_field() -> None:
             assert f.inside(*world.ball.position, margin=-r / 2)
 
 
+
+def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall() -> None:
+    """A ball the solver shoots off within a cycle bounces off the wall instead of crossing it.
+
+    fig2's strong-kicker seed 4, cycle 105883: pinned between a turning robot's finger and the
+    side wall, the ball got 23 m/s in one physics step and, the steps being planned at the
+    cycle's start, crossed the 0.5 m wall in the next. Here that speed is given by hand after
+    the first step of a cycle.
+    """
+    world = empty_world(seed=6)
+    f, r = world.config.field, world.config.ball.radius
+    world.place_robot(world.learner, 0.0, -1.5, 0.0)
+    world.place_ball(-3.4, f.half_width - r - 0.01)
+    step, calls = world.space.step, []
+
+    def squeezed(dt: float) -> None:
+        step(dt)
+        calls.append(dt)
+        if len(calls) == 1:
+            world.ball.velocity = (1.8, 23.0)  # metres per second, into the wall
+
+    world.space.step = squeezed
+    world.step(0.0, 0.0)
+    world.space.step = step
+    x, y = world.ball.position
+    assert f.inside(x, y, margin=-r / 2) and world.ball.velocity.y < 0.0  # bounced back
+    assert len(calls) > 30 and sum(calls) == pytest.approx(CYCLE_DT)  # the rest cut finer
+    for _ in range(20):
+        world.step(0.0, 0.0)
+        assert f.inside(*world.ball.position, margin=-r / 2)
+
+
 # --- perception ------------------------------------------------------------------------------
 
 def test_ball_behind_is_not_seen_ball_ahead_in_range_is() -> None:

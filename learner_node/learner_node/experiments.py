@@ -7,8 +7,8 @@
   its speed, skills pre-trained with the strong kicker; the hand-coded player (full speed,
   normal kicker) in the learner's place as the baseline.
 - ``table1``: from fig2's last episodes, the share of each offensive skill chosen while owning
-  the ball, per kicker (fig2's outputs in ``--out`` are reused when they are of the same seeds,
-  episodes and pre-training; otherwise fig2 runs first).
+  the ball, per kicker (fig2's tasks already in ``--out`` from a run of the same seeds, episodes
+  and pre-training are kept; the others are played first).
 - ``fig3``: the skill-level return of shootGoal per execution in the static-goalkeeper game,
   with both levels learning, with the skills learning under random selection, and with the
   selection learning only (all from pre-trained skills).
@@ -19,10 +19,12 @@
 Each (variant, seed) is one task, run in worker processes (``--workers``), each from its own
 seeds (pre-training world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is
 reproducible whatever the number of workers. Outputs in ``--out/NAME/``: one CSV per task
-(``trainer.CSV_FIELDS``), ``summary.json`` (every claim, its numbers, the test used, whether it
-holds, the paper's numbers, and how each learner's skills fare in the game), and a PNG in the
-paper's style (mean over seeds of the 100-episode moving mean, shaded 95 % confidence band, the
-baseline as a line; bars with 95 % intervals for table1 and goals).
+(``trainer.CSV_FIELDS``), written as the task ends; ``run.json`` (what the episodes are of,
+the finished tasks and their seconds, so ``--resume`` can go on after a stop); ``summary.json``
+(every claim, its numbers, the test used, whether it holds, the paper's numbers, and how each
+learner's skills fare in the game); and a PNG in the paper's style (mean over seeds of the
+100-episode moving mean, shaded 95 % confidence band, the baseline as a line; bars with 95 %
+intervals for table1 and goals).
 """
 
 from __future__ import annotations
@@ -200,12 +202,14 @@ VARIANTS: dict[str, dict[str, Setting]] = {
 DERIVED = {'table1': 'fig2'}
 """Experiments computed from another's episodes: name -> the experiment that plays them."""
 EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals')
-DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 1000, 'goals': 500}
+DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500}
 
 
-def run_task(task: Task) -> tuple[Task, list[list]]:
-    """Run one task (in a worker); its CSV rows."""
-    return task, [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
+def run_task(task: Task) -> tuple[Task, list[list], float]:
+    """Run one task (in a worker); its CSV rows and the seconds it took."""
+    start = time.monotonic()
+    rows = [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
+    return task, rows, time.monotonic() - start
 
 
 TEXT_FIELDS = ('reason', 'last_kick')
@@ -540,67 +544,81 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                      'Goals against the static goalkeeper')
 
 
+RUN_FILE = 'run.json'
+"""What a directory's episodes are of (seeds, episodes, pre-training) and each task's seconds."""
+
+
+def _task_file(task: Task) -> str:
+    return f'{task.variant}_seed{task.seed}.csv'
+
+
+def _load_run(directory: Path, run: dict) -> dict[str, float | None]:
+    """The finished tasks (CSV file -> seconds it took) of an earlier run of the same kind."""
+    try:
+        done = json.loads((directory / RUN_FILE).read_text())
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(done, dict) or {k: done.get(k) for k in run} != run:
+        return {}
+    tasks = done.get('task_seconds')
+    return {k: v for k, v in tasks.items() if (directory / k).is_file()} if isinstance(
+        tasks, dict) else {}
+
+
+def _save_run(directory: Path, run: dict, task_seconds: dict[str, float | None]) -> None:
+    directory.mkdir(parents=True, exist_ok=True)
+    with atomic_path(directory / RUN_FILE) as tmp:
+        tmp.write_text(json.dumps({**run, 'task_seconds': task_seconds}, indent=2) + '\n')
+
+
 def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Path,
-               pretrain_executions: int) -> Results:
-    """Play every task of an experiment in worker processes, writing each one's CSV."""
+               pretrain_executions: int, resume: bool) -> tuple[Results, dict]:
+    """Play the tasks of an experiment in worker processes, writing each one's CSV as it ends.
+
+    With ``resume``, the tasks an earlier run of the same seeds, episodes and pre-training
+    finished (``run.json``) are read back instead. Returns the episodes and the run record.
+    """
+    run = {'experiment': name, 'seeds': seeds, 'episodes': episodes,
+           'pretrain_executions': pretrain_executions}
+    task_seconds = _load_run(directory, run) if resume else {}
     tasks = [Task(name, variant, seed, episodes, pretrain_executions)
              for variant in VARIANTS[name] for seed in range(seeds)]
+    todo = [t for t in tasks if _task_file(t) not in task_seconds]
+    _save_run(directory, run, task_seconds)
     start = time.monotonic()
-    results: Results = {}
     with multiprocessing.get_context('fork').Pool(workers) as pool:
-        for task, rows in pool.imap_unordered(run_task, tasks):
-            write_csv(directory / f'{task.variant}_seed{task.seed}.csv', rows)
-            results[(task.variant, task.seed)] = _table(rows)
-            print(f'{name}: {task.variant} seed {task.seed} done '
-                  f'({len(results)}/{len(tasks)}, {time.monotonic() - start:.0f} s)',
+        for task, rows, seconds in pool.imap_unordered(run_task, todo):
+            write_csv(directory / _task_file(task), rows)
+            task_seconds[_task_file(task)] = round(seconds, 1)
+            _save_run(directory, run, task_seconds)
+            print(f'{name}: {task.variant} seed {task.seed} done in {seconds:.0f} s '
+                  f'({len(task_seconds)}/{len(tasks)}, {time.monotonic() - start:.0f} s)',
                   file=sys.stderr, flush=True)
-    return results
-
-
-def _previous_run(directory: Path, seeds: int, episodes: int,
-                  pretrain_executions: int) -> dict | None:
-    """The summary in ``directory`` when its episodes are of these seeds and lengths."""
-    try:
-        done = json.loads((directory / 'summary.json').read_text())
-    except (OSError, ValueError):
-        return None
-    if not isinstance(done, dict) or (done.get('seeds'), done.get('episodes'),
-                                      done.get('pretrain_executions')) != (
-            seeds, episodes, pretrain_executions):
-        return None
-    return done
+    return read_results(directory, name, seeds), {
+        'resumed_tasks': len(tasks) - len(todo),
+        'task_seconds_total': round(sum(v or 0.0 for v in task_seconds.values()), 1)}
 
 
 def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
-                   pretrain_executions: int, reuse: bool = False) -> dict:
+                   pretrain_executions: int, resume: bool = False) -> dict:
     """Run an experiment's tasks, write its outputs, return its summary.
 
-    A derived experiment reads its source's episodes, running the source first unless its
-    outputs in ``out`` are of the same seeds, episodes and pre-training; with ``reuse`` any
-    experiment does so (to summarise and plot again without playing again). ``played_seconds``
-    is the wall time the episodes took to play, whenever that was.
+    A derived experiment reads its source's episodes, playing only the source's tasks that no
+    earlier run of the same seeds, episodes and pre-training finished in ``out``; with
+    ``resume`` every experiment does so (a run that stopped goes on; a finished one is only
+    summarised and plotted again).
     """
-    directory = out / name
     start = time.monotonic()
     source = DERIVED.get(name, name)
-    previous = ((reuse or name in DERIVED)
-                and _previous_run(out / source, seeds, episodes, pretrain_executions))
-    if previous:
-        results = read_results(out / source, source, seeds)
-        played = previous.get('played_seconds', previous.get('wall_seconds'))
-    elif name in DERIVED:
-        played = run_experiment(source, seeds, episodes, workers, out,
-                                pretrain_executions)['played_seconds']
-        results = read_results(out / source, source, seeds)
-    else:
-        results = _run_tasks(name, seeds, episodes, workers, directory, pretrain_executions)
-        played = round(time.monotonic() - start, 1)
+    results, record = _run_tasks(source, seeds, episodes, workers, out / source,
+                                 pretrain_executions, resume or name in DERIVED)
     summary = SUMMARIES[name](results)
     summary['diagnostics'] = diagnostics(results, VARIANTS[source],
                                          min(WINDOW, max(1, episodes // 2)))
     summary.update(experiment=name, seeds=seeds, episodes=episodes, workers=workers,
                    pretrain_executions=pretrain_executions, episodes_from=str(out / source),
-                   reused=bool(previous), played_seconds=played)
+                   **record)
+    directory = out / name
     directory.mkdir(parents=True, exist_ok=True)
     summary['plot'] = str(plot_experiment(name, results, summary, directory))
     summary['wall_seconds'] = round(time.monotonic() - start, 1)
@@ -624,22 +642,23 @@ def main(argv: list[str] | None = None) -> int:
                         help='pre-training executions per skill (default 1000)')
     parser.add_argument('--out', type=Path, default=Path('out/experiments'),
                         help='output directory (default out/experiments)')
-    parser.add_argument('--reuse', action='store_true',
-                        help='summarise and plot from the episodes already in --out when they '
-                        'are of the same seeds, episodes and pre-training (no playing)')
+    parser.add_argument('--resume', action='store_true',
+                        help='keep the tasks an earlier run of the same seeds, episodes and '
+                        'pre-training finished in --out, play only the others (a stopped run '
+                        'goes on; a finished one is summarised and plotted again)')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.seeds < 1 or args.workers < 1 or args.pretrain < 1 or (
             args.episodes is not None and args.episodes < 2):
         parser.error('--seeds, --workers and --pretrain must be positive, --episodes >= 2')
     for name in (EXPERIMENTS if args.name == 'all' else [args.name]):
         summary = run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
-                                 args.workers, args.out, args.pretrain, args.reuse)
+                                 args.workers, args.out, args.pretrain, args.resume)
         for claim in summary['claims']:
             verdict = {True: 'HOLDS', False: 'does not hold', None: '(descriptive)'}[
                 claim['holds']]
             print(f"{name}: {claim['claim']}: {verdict}")
-        print(f'{name}: {summary["wall_seconds"]} s (episodes played in '
-              f'{summary["played_seconds"]} s); outputs in {args.out / name}')
+        print(f'{name}: {summary["wall_seconds"]} s ({summary["resumed_tasks"]} tasks kept '
+              f'from an earlier run); outputs in {args.out / name}')
     return 0
 
 

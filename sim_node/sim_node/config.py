@@ -19,6 +19,8 @@ CYCLE_DT = 0.1
 SUBSTEPS = 5
 """Physics steps per cycle at least (20 ms each); cycles with a fast ball take more, so that
 the ball never moves more than half its radius per step."""
+MAX_SUBSTEPS = 2000
+"""Physics steps a cycle takes at most (a bound for a solver that blew up)."""
 
 
 @dataclass(frozen=True)

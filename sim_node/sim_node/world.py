@@ -17,7 +17,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
-from sim_node.config import CYCLE_DT, NORMAL_KICKER, SUBSTEPS, KickerConfig, WorldConfig
+from sim_node.config import (
+    CYCLE_DT,
+    MAX_SUBSTEPS,
+    NORMAL_KICKER,
+    SUBSTEPS,
+    KickerConfig,
+    WorldConfig,
+)
 from sim_node.drive import clamp_command, drive_velocities
 from sim_node.noise import Noise
 from sim_node.perception import Perception
@@ -253,17 +260,7 @@ class World:
         self._roll_ball()
         before = [(r, r.pose) for r in (self.learner, *self.opponents)
                   if r.body.body_type != pymunk.Body.KINEMATIC]
-        # A fast ball gets finer steps: it never moves more than half its radius per step.
-        # (A robot can push it at up to twice the top speed.)
-        reach = (math.hypot(*self.ball.velocity) + 2 * self.config.robot.max_v) * CYCLE_DT
-        steps = max(SUBSTEPS, math.ceil(reach / (0.5 * self.config.ball.radius)))
-        # Only a ball within reach of a goal line this cycle needs watching step by step.
-        watch = self.done is None and (
-            abs(self.ball.position.x) + reach > self.config.field.half_length)
-        for _ in range(steps):
-            self.space.step(CYCLE_DT / steps)
-            if watch and self.done is None:
-                self._check_goal()
+        self._advance()
         for robot, pose in before:
             self._measure(robot, pose)
         self._time_ns += _CYCLE_NS
@@ -273,6 +270,36 @@ class World:
             self.done = EpisodeEnd.TIMEOUT
         self._model = self._observe_for(self.learner)
         return self._model
+
+    def _advance(self) -> None:
+        """Step the physics through one cycle, finely enough that the ball never tunnels.
+
+        A fast ball gets finer steps: it never moves more than half its radius per step. The
+        plan allows a robot to push it at up to twice the top speed; a ball sped up beyond that
+        within the cycle (squeezed between a turning robot's finger and a wall, the solver can
+        shoot it off at over 20 m/s) gets the rest of the cycle cut finer, or it would cross a
+        wall in one step and come out behind it.
+        """
+        limit = 0.5 * self.config.ball.radius
+        reach = (math.hypot(*self.ball.velocity) + 2 * self.config.robot.max_v) * CYCLE_DT
+        steps = max(SUBSTEPS, math.ceil(reach / limit))
+        dt = CYCLE_DT / steps
+        # Only a ball within reach of a goal line this cycle needs watching step by step.
+        watch = self.done is None and (
+            abs(self.ball.position.x) + reach > self.config.field.half_length)
+        done = 0
+        while done < steps:
+            speed = math.hypot(*self.ball.velocity)
+            if speed * dt > limit:
+                left = (steps - done) * dt
+                finer = min(MAX_SUBSTEPS, math.ceil(speed * left / limit))
+                dt, steps = left / finer, done + finer
+                watch = watch or (self.done is None and abs(self.ball.position.x) + speed * left
+                                  > self.config.field.half_length)
+            self.space.step(dt)
+            done += 1
+            if watch and self.done is None:
+                self._check_goal()
 
     def observe(self) -> WorldModel:
         """The learner's world model of the current cycle (the same object until the next step)."""
