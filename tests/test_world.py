@@ -240,6 +240,34 @@ def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall() -> None:
 
 # --- perception ------------------------------------------------------------------------------
 
+
+def test_nearest_inside_projects_onto_the_field_or_a_goal_box() -> None:
+    f = WorldConfig().field
+    assert f.nearest_inside(1.0, 2.0) == (1.0, 2.0)
+    assert f.nearest_inside(1.0, 2.9) == (1.0, 2.5)                   # behind a side wall
+    assert f.nearest_inside(5.3, 0.4) == (5.0, 0.4)                   # behind the goal's back
+    assert f.nearest_inside(4.8, 1.6) == pytest.approx((4.5, 1.6))    # behind an end wall
+    assert f.nearest_inside(4.7, 1.05) == pytest.approx((4.7, 1.0))   # in the goal's side
+    assert f.nearest_inside(-6.0, -4.0) == (-4.5, -2.5)               # beyond a corner
+
+
+def test_a_ball_at_a_wall_is_seen_on_the_field_however_noisy() -> None:
+    """The world model keeps a noisy ball estimate within the walls, as a robot's does.
+
+    A ball against the side wall 4 m away: the noise (0.1 m there) spreads the estimates.
+    """
+    world = empty_world(seed=7)
+    f, r = world.config.field, world.config.ball.radius
+    world.place_robot(world.learner, -2.0, f.half_width - 4.0, math.pi / 2)
+    world.place_ball(-2.0, f.half_width - r)
+    seen = []
+    for _ in range(300):
+        model = world.step(0.0, 0.0)
+        assert model.ball_visible and f.inside(model.ball_x, model.ball_y)
+        seen.append((model.ball_x, model.ball_y))
+    xs, ys = np.array(seen).T
+    assert xs.std() > 0.05 and np.mean(ys == f.half_width) > 0.05  # noisy; some clipped
+
 def test_ball_behind_is_not_seen_ball_ahead_in_range_is() -> None:
     world = empty_world()
     world.place_ball(-2.0, 0.0)

@@ -410,7 +410,10 @@ class World:
             goals_for=self.goals_for, goals_against=self.goals_against)
         if seen_ball is not None:
             model.ball_visible = True
-            model.ball_x, model.ball_y, model.ball_vx, model.ball_vy = seen_ball
+            # Like a real robot's world model, keep the noisy estimate within the walls: a ball
+            # at a wall 5 m away is otherwise reported a few tenths of a metre behind it.
+            model.ball_x, model.ball_y = self.config.field.nearest_inside(*seen_ball[:2])
+            model.ball_vx, model.ball_vy = seen_ball[2:]
         if not robot.attacks_positive_x:
             _mirror(model)
         robot.last_model = model

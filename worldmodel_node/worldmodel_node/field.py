@@ -49,6 +49,15 @@ class FieldConfig:
         """Centre of the goal this robot defends, metres."""
         return (-self.half_length, 0.0)
 
+    def nearest_inside(self, x: float, y: float) -> tuple[float, float]:
+        """The point of the field or a goal box nearest to (x, y) (itself when inside), metres."""
+        if self.inside(x, y):
+            return x, y
+        hl, hw, hg, depth = self.half_length, self.half_width, self.half_goal, self.goal_depth
+        boxes = [(-hl, hl, -hw, hw), (hl, hl + depth, -hg, hg), (-hl - depth, -hl, -hg, hg)]
+        points = [(min(max(x, x0), x1), min(max(y, y0), y1)) for x0, x1, y0, y1 in boxes]
+        return min(points, key=lambda q: (q[0] - x) ** 2 + (q[1] - y) ** 2)
+
     def inside(self, x: float, y: float, margin: float = 0.0) -> bool:
         """True when (x, y) lies on the field or in a goal box, widened by ``margin`` metres."""
         if abs(y) <= self.half_width + margin and abs(x) <= self.half_length + margin:
