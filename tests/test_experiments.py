@@ -15,6 +15,8 @@ from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
     VARIANTS,
+    ExperimentError,
+    Setting,
     Table,
     Task,
     freeze,
@@ -232,3 +234,17 @@ def test_a_frozen_agent_explores_and_learns_nothing() -> None:
     assert all(learner.params.epsilon == 0.0 and not learner.learning for learner in learners)
     assert all(np.array_equal(b, learner.weights) for b, learner in zip(before, learners,
                                                                           strict=True))
+
+
+def test_a_failing_task_keeps_the_others_for_resume(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(VARIANTS['fig1'], 'broken', Setting('no_such_scenario'))
+    with pytest.raises(ExperimentError, match=r'2 of 8 tasks failed \(broken_seed'):
+        run_experiment('fig1', seeds=2, episodes=3, workers=2, out=tmp_path,
+                       pretrain_executions=5)
+    kept = sorted(p.name for p in (tmp_path / 'fig1').glob('*.csv'))
+    assert len(kept) == 6 and not any(k.startswith('broken') for k in kept)
+    monkeypatch.delitem(VARIANTS['fig1'], 'broken')
+    resumed = run_experiment('fig1', seeds=2, episodes=3, workers=2, out=tmp_path,
+                             pretrain_executions=5, resume=True)
+    assert resumed['resumed_tasks'] == 6

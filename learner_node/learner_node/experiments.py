@@ -35,6 +35,7 @@ import json
 import multiprocessing
 import sys
 import time
+import traceback
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -205,10 +206,20 @@ EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals')
 DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500}
 
 
-def run_task(task: Task) -> tuple[Task, list[list], float]:
-    """Run one task (in a worker); its CSV rows and the seconds it took."""
+class ExperimentError(RuntimeError):
+    """Tasks of an experiment failed (the others' outputs are kept for ``--resume``)."""
+
+
+def run_task(task: Task) -> tuple[Task, list[list] | str, float]:
+    """Run one task (in a worker): its CSV rows, or the traceback of its failure; its seconds.
+
+    A failure is returned rather than raised, so that one task cannot take the others down.
+    """
     start = time.monotonic()
-    rows = [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
+    try:
+        rows = [summary_row(s) for s in play(VARIANTS[task.experiment][task.variant], task)]
+    except Exception:  # any failure of a task: reported with its traceback
+        return task, traceback.format_exc(), time.monotonic() - start
     return task, rows, time.monotonic() - start
 
 
@@ -586,14 +597,24 @@ def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Pa
     todo = [t for t in tasks if _task_file(t) not in task_seconds]
     _save_run(directory, run, task_seconds)
     start = time.monotonic()
+    failed = []
     with multiprocessing.get_context('fork').Pool(workers) as pool:
         for task, rows, seconds in pool.imap_unordered(run_task, todo):
+            if isinstance(rows, str):
+                failed.append(_task_file(task))
+                print(f'{name}: {task.variant} seed {task.seed} FAILED after {seconds:.0f} s:\n'
+                      f'{rows}', file=sys.stderr, flush=True)
+                continue
             write_csv(directory / _task_file(task), rows)
             task_seconds[_task_file(task)] = round(seconds, 1)
             _save_run(directory, run, task_seconds)
             print(f'{name}: {task.variant} seed {task.seed} done in {seconds:.0f} s '
                   f'({len(task_seconds)}/{len(tasks)}, {time.monotonic() - start:.0f} s)',
                   file=sys.stderr, flush=True)
+    if failed:
+        raise ExperimentError(f'{name}: {len(failed)} of {len(tasks)} tasks failed '
+                              f'({", ".join(failed)}); the others are kept in {directory}, '
+                              f'--resume plays only what is missing')
     return read_results(directory, name, seeds), {
         'resumed_tasks': len(tasks) - len(todo),
         'task_seconds_total': round(sum(v or 0.0 for v in task_seconds.values()), 1)}
@@ -651,8 +672,12 @@ def main(argv: list[str] | None = None) -> int:
             args.episodes is not None and args.episodes < 2):
         parser.error('--seeds, --workers and --pretrain must be positive, --episodes >= 2')
     for name in (EXPERIMENTS if args.name == 'all' else [args.name]):
-        summary = run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
-                                 args.workers, args.out, args.pretrain, args.resume)
+        try:
+            summary = run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
+                                     args.workers, args.out, args.pretrain, args.resume)
+        except ExperimentError as error:
+            print(f'experiment: {error}', file=sys.stderr)
+            return 1
         for claim in summary['claims']:
             verdict = {True: 'HOLDS', False: 'does not hold', None: '(descriptive)'}[
                 claim['holds']]
