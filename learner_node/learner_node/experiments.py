@@ -226,6 +226,7 @@ def run_task(task: Task) -> tuple[Task, list[list] | str, float]:
 TEXT_FIELDS = ('reason', 'last_kick')
 OPTIONAL_FIELDS = ('last_kick',)
 """Columns that CSVs of the previous version lack; their summaries leave out what needs them."""
+KNOWN_HEADERS = (CSV_FIELDS, tuple(f for f in CSV_FIELDS if f not in OPTIONAL_FIELDS))
 
 
 def _table(rows: Sequence[Sequence], header: Sequence[str] = CSV_FIELDS) -> Table:
@@ -235,16 +236,20 @@ def _table(rows: Sequence[Sequence], header: Sequence[str] = CSV_FIELDS) -> Tabl
             for name, column in zip(header, columns, strict=True)}
 
 
+def _task_file(variant: str, seed: int) -> str:
+    """The CSV file name of a task's episodes."""
+    return f'{variant}_seed{seed}.csv'
+
+
 def read_results(directory: Path, experiment: str, seeds: int) -> Results:
     """The episodes of an experiment's tasks from their CSVs; ValueError naming a bad file."""
     results: Results = {}
     for variant in VARIANTS[experiment]:
         for seed in range(seeds):
-            path = directory / f'{variant}_seed{seed}.csv'
+            path = directory / _task_file(variant, seed)
             with path.open(newline='') as f:
                 rows = list(csv.reader(f))
-            known = (CSV_FIELDS, tuple(f for f in CSV_FIELDS if f not in OPTIONAL_FIELDS))
-            if not rows or tuple(rows[0]) not in known:
+            if not rows or tuple(rows[0]) not in KNOWN_HEADERS:
                 raise ValueError(f'{path}: not an episode CSV of this version (header differs)')
             try:
                 results[(variant, seed)] = _table(rows[1:], rows[0])
@@ -299,7 +304,7 @@ def summarise_fig1(results: Results) -> dict:
             greater_paired(last_values, first[variant])))
     claims.append(_claim(
         'where the learners stand against the hand-coded baseline (descriptive)',
-        {'handcoded_mean_return': float(np.mean(_curves(results, 'handcoded'))),
+        {'handcoded_mean_return': _baseline(results)[1],
          **_intervals(last)}, None))
     return {'claims': claims}
 
@@ -330,7 +335,7 @@ def summarise_fig2(results: Results) -> dict:
                paper='then overtakes (over about 6000 episodes)'),
         _claim('where the curves cross and stand against the hand-coded baseline (descriptive)',
                {'normal_stays_above_strong_from_episode': _crossing(normal, strong),
-                'handcoded_mean_return': float(np.mean(_curves(results, 'handcoded')))}, None),
+                'handcoded_mean_return': _baseline(results)[1]}, None),
     ]}
 
 
@@ -445,23 +450,23 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
     for variant in _variants(results):
         if settings[variant].agent is None:
             continue
-        reasons = np.concatenate([t['reason'][-window:] for (v, _), t in sorted(results.items())
-                                  if v == variant])
+
+        def last(column: str, variant: str = variant) -> np.ndarray:
+            return _curves(results, variant, column)[:, -window:]
+
+        reasons = last('reason').ravel()
         skills = {}
         for name in SKILL_NAMES:
-            use = _curves(results, variant, f'use_{name}')[:, -window:]
-            ok = _curves(results, variant, f'success_{name}')[:, -window:].sum()
-            bad = _curves(results, variant, f'failure_{name}')[:, -window:].sum()
-            skills[name] = {'executions_per_episode': round(float(use.mean()), 3),
+            ok, bad = last(f'success_{name}').sum(), last(f'failure_{name}').sum()
+            skills[name] = {'executions_per_episode': round(float(last(f'use_{name}').mean()), 3),
                             'success_share': round(float(ok / (ok + bad)), 3)
                             if ok + bad else None}
         out[variant] = {'episodes_goal_for': round(float(np.mean(reasons == 'GOAL_FOR')), 3),
                         'episodes_goal_against': round(float(np.mean(
                             reasons == 'GOAL_AGAINST')), 3),
                         'skills': skills}
-        tables = [t for (v, _), t in sorted(results.items()) if v == variant]
-        if all('last_kick' in t for t in tables):
-            kicks = np.concatenate([t['last_kick'][-window:] for t in tables])
+        if all('last_kick' in t for (v, _), t in results.items() if v == variant):
+            kicks = last('last_kick').ravel()
             for reason in ('GOAL_FOR', 'GOAL_AGAINST'):
                 by = Counter(kicks[reasons == reason])
                 total = max(1, sum(by.values()))
@@ -559,8 +564,6 @@ RUN_FILE = 'run.json'
 """What a directory's episodes are of (seeds, episodes, pre-training) and each task's seconds."""
 
 
-def _task_file(task: Task) -> str:
-    return f'{task.variant}_seed{task.seed}.csv'
 
 
 def _load_run(directory: Path, run: dict) -> dict[str, float | None]:
@@ -594,19 +597,20 @@ def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Pa
     task_seconds = _load_run(directory, run) if resume else {}
     tasks = [Task(name, variant, seed, episodes, pretrain_executions)
              for variant in VARIANTS[name] for seed in range(seeds)]
-    todo = [t for t in tasks if _task_file(t) not in task_seconds]
+    todo = [t for t in tasks if _task_file(t.variant, t.seed) not in task_seconds]
     _save_run(directory, run, task_seconds)
     start = time.monotonic()
     failed = []
     with multiprocessing.get_context('fork').Pool(workers) as pool:
         for task, rows, seconds in pool.imap_unordered(run_task, todo):
             if isinstance(rows, str):
-                failed.append(_task_file(task))
+                failed.append(_task_file(task.variant, task.seed))
                 print(f'{name}: {task.variant} seed {task.seed} FAILED after {seconds:.0f} s:\n'
                       f'{rows}', file=sys.stderr, flush=True)
                 continue
-            write_csv(directory / _task_file(task), rows)
-            task_seconds[_task_file(task)] = round(seconds, 1)
+            file = _task_file(task.variant, task.seed)
+            write_csv(directory / file, rows)
+            task_seconds[file] = round(seconds, 1)
             _save_run(directory, run, task_seconds)
             print(f'{name}: {task.variant} seed {task.seed} done in {seconds:.0f} s '
                   f'({len(task_seconds)}/{len(tasks)}, {time.monotonic() - start:.0f} s)',
