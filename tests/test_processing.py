@@ -61,6 +61,30 @@ def test_stamps_must_rise() -> None:
     assert isinstance(proc.process(model(stamp=2.1), 0.1), p.WorldStateData)
 
 
+def test_a_restarted_source_is_a_new_run_heard_at_once() -> None:
+    proc = p.WorldModelProcessor()
+    proc.process(model(stamp=53.2, episode=9, goals_for=3), 0.0)
+    # Within the stale timeout earlier stamps are a clock going back, and refused.
+    assert proc.process(model(stamp=16.3), 0.2).reason == p.STAMP_NOT_RISING
+    # Silent past the timeout, the same source with earlier stamps is a restart of it.
+    restarted = proc.process(model(stamp=0.1, episode=0), 1.0)
+    assert isinstance(restarted, p.WorldStateData)
+    assert restarted.events & p.EVENT_SOURCE_CHANGED and restarted.events & p.EVENT_EPISODE_START
+    assert not restarted.events & (p.EVENT_GOAL_FOR | p.EVENT_GOAL_AGAINST)
+    assert proc.restarts == 1
+    assert proc.process(model(stamp=0.2, episode=0), 1.1).events == 0
+
+
+def test_one_absurd_stamp_locks_a_source_out_for_the_stale_timeout_only() -> None:
+    proc = p.WorldModelProcessor()
+    proc.process(model(stamp=10.0), 0.0)
+    proc.process(model(stamp=2147483647.999), 0.1)
+    refused = [proc.process(model(stamp=10.0 + k / 10), k / 10) for k in (2, 3)]
+    assert all(r.reason == p.STAMP_NOT_RISING for r in refused)
+    back = proc.process(model(stamp=10.5), 0.5)
+    assert isinstance(back, p.WorldStateData) and back.events & p.EVENT_SOURCE_CHANGED
+
+
 def test_auto_follows_the_first_live_source_and_never_mixes() -> None:
     proc = p.WorldModelProcessor()
     first = proc.process(model(source='sim/a'), 0.0)

@@ -25,6 +25,7 @@ from worldmodel_node.node_support import declare, run_node
 from worldmodel_node.processing import (
     AUTO,
     BAD_VALUE,
+    EVENT_SOURCE_CHANGED,
     REASONS,
     ProcessingConfig,
     Rejected,
@@ -97,6 +98,9 @@ class WorldModelNode(Node):
                 f'{sum(self.processor.rejections.values())} so far', throttle_duration_sec=2.0)
             return
         self.accepted += 1
+        if result.events & EVENT_SOURCE_CHANGED:
+            self.get_logger().info(f'world models from {result.source!r}: a new run '
+                                   'of the source (changed or restarted)')
         self._pub.publish(world_state_to_msg(result))
 
     def _on_stale_check(self) -> None:
@@ -114,6 +118,7 @@ class WorldModelNode(Node):
             name='worldmodel_node: input', hardware_id=p.followed or '',
             message=f'{self.accepted} accepted, {rejected} rejected')
         values = [('followed_source', p.followed or ''), ('accepted', self.accepted),
+                  ('source_restarts', p.restarts),
                   *((f'rejected_{reason}', p.rejections[reason]) for reason in REASONS),
                   *((f'other_source {name}', n) for name, n in sorted(p.other_sources.items()))]
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values]

@@ -4,8 +4,10 @@
 is validated (finite values, inside the field, stamps rising, the followed source) and either
 rejected with a counted reason or turned into a ``WorldState`` — the ball filtered and, when it
 is out of view, remembered for a while; events (episode start, goals, timeout, source changed,
-end of a stale gap) raised; the learner's features computed by ``compute_features``. A silent
-input makes ``check_stale`` produce an invalid, stale state once.
+end of a stale gap) raised; a source that went stale and comes back with earlier stamps is a
+new run of it (a restart), announced like a change of source; the learner's features
+computed by ``compute_features``. A silent input makes ``check_stale`` produce an invalid,
+stale state once.
 """
 
 from __future__ import annotations
@@ -161,6 +163,8 @@ class WorldModelProcessor:
         """Rejected world models by reason."""
         self.other_sources: Counter = Counter()
         """World models seen from sources not followed, by source."""
+        self.restarts = 0
+        """New runs of the followed source: back from silence with earlier stamps."""
         self._tracker = BallTracker(self.config)
         self._last: WorldModel | None = None
         self._last_time = -math.inf
@@ -187,15 +191,22 @@ class WorldModelProcessor:
             problem = Rejected(OTHER_SOURCE, f'{model.source!r} while following '
                                              f'{self.followed!r}')
         same_source = self._last is not None and self._last.source == model.source
+        rerun = False
         if problem is None and same_source and model.stamp <= self._last.stamp:
-            problem = Rejected(STAMP_NOT_RISING,
-                               f'stamp {model.stamp:.3f} after {self._last.stamp:.3f}')
+            # A source silent past the stale timeout that comes back with earlier stamps is a
+            # new run of it (a restarted simulator, a rebooted robot), not a clock going back.
+            rerun = now - self._last_time > self.config.stale_timeout
+            if not rerun:
+                problem = Rejected(STAMP_NOT_RISING,
+                                   f'stamp {model.stamp:.3f} after {self._last.stamp:.3f}')
         if problem is not None:
             self.rejections[problem.reason] += 1
             return problem
 
         events = 0
-        changed = self._last is not None and not same_source
+        changed = self._last is not None and (rerun or not same_source)
+        if rerun:
+            self.restarts += 1
         if changed:
             events |= EVENT_SOURCE_CHANGED
         if self._last is None or changed or model.episode != self._last.episode:
@@ -203,7 +214,7 @@ class WorldModelProcessor:
             self._tracker.reset()
             if model.last_episode_end == EpisodeEnd.TIMEOUT:
                 events |= EVENT_TIMEOUT
-        elif same_source:
+        else:
             if model.goals_for > self._last.goals_for:
                 events |= EVENT_GOAL_FOR
             if model.goals_against > self._last.goals_against:

@@ -1,0 +1,98 @@
+"""Fault injection on the running graph: restarted sources, and what would kill a node.
+
+Each test injects one fault a real deployment meets (a simulator restarted, a robot rebooted,
+input that makes counters run backwards) and checks that the graph carries on: world states
+resume, the learner keeps its weights and counters, no process dies.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Callable
+
+import pytest
+from listeners import Watcher
+from test_learner_graph import start_graph
+
+from learner_node.driver import EpisodeSummary as Summary
+from learner_node.msgconv import summary_to_msg
+from sim_node.scenarios import reset
+from sim_node.world import World
+from soccer_bringup.processes import Child
+from soccer_interfaces.msg import EpisodeSummary, LearnerStatus, WorldModel, WorldState
+from worldmodel_node.model import EpisodeEnd
+from worldmodel_node.msgconv import world_model_to_msg
+from worldmodel_node.processing import EVENT_SOURCE_CHANGED
+from worldmodel_node.topics import (
+    EPISODES_QOS,
+    LEARNER_EPISODES,
+    LEARNER_STATUS,
+    STREAM_QOS,
+    WORLD_MODEL,
+    WORLD_STATE,
+)
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(150)]
+
+
+def test_a_restarted_simulator_is_heard_at_once_and_the_learner_carries_on(
+        spawn: Callable[..., Child], watcher: Watcher) -> None:
+    states: list[tuple[float, WorldState]] = []
+    statuses: list[LearnerStatus] = []
+    watcher.node.create_subscription(WorldState, WORLD_STATE,
+                                      lambda m: states.append((time.monotonic(), m)), STREAM_QOS)
+    watcher.node.create_subscription(LearnerStatus, LEARNER_STATUS, statuses.append, STREAM_QOS)
+    sim_args = ['-p', 'scenario:=approachBall', '-p', 'seed:=3']
+    procs = start_graph(spawn, watcher, sim_args, [])
+    # Long enough that the first run's stamps lie well beyond the restarted run's.
+    assert watcher.spin_until(lambda: len(statuses) >= 40, 40.0), procs['learner'].output()
+    before = statuses[-1]
+    procs['sim'].stop()
+    assert watcher.spin_until(lambda: states and not states[-1][1].valid, 5.0)
+    count = len(states)
+    sim = spawn('sim_node_again', *procs['sim'].cmd)
+    assert watcher.spin_until(lambda: any(m.valid for _, m in states[count:]), 30.0), (
+        sim.output() + procs['worldmodel'].output())
+    first_at, first = next((t, m) for t, m in states[count:] if m.valid)
+    assert first.events & EVENT_SOURCE_CHANGED
+    # Every world model of the new run gets through: 10 Hz from its first one on.
+    assert watcher.spin_until(lambda: time.monotonic() > first_at + 2.0, 5.0)
+    resumed = [m for t, m in states[count:] if m.valid and t <= first_at + 2.0]
+    assert len(resumed) >= 15, [m.cycle for m in resumed]
+    assert 'stamp_not_rising' not in procs['worldmodel'].output().split('a new run')[-1]
+    assert watcher.spin_until(lambda: statuses[-1].total_steps > before.total_steps + 10, 10.0)
+    assert statuses[-1].episode >= before.episode
+    assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
+
+
+def test_a_score_that_falls_within_an_episode_kills_no_learner(
+        spawn: Callable[..., Child], watcher: Watcher) -> None:
+    """The score drops from 5 to 0, then a goal is conceded: one goal against, nothing else."""
+    summaries: list[EpisodeSummary] = []
+    watcher.node.create_subscription(EpisodeSummary, LEARNER_EPISODES, summaries.append,
+                                     EPISODES_QOS)
+    injector = watcher.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+    procs = start_graph(spawn, watcher, None, [])
+    assert watcher.spin_until(lambda: injector.get_subscription_count() >= 1, 10.0)
+    world = World(seed=5)
+    model = world_model_to_msg(reset(world, 'goalkeeper', EpisodeEnd.NONE), 'field')
+    for i in range(12):
+        model.goals_for = 5 if i == 0 else 0
+        model.goals_against = 1 if i >= 10 else 0
+        injector.publish(model)
+        watcher.spin_until(lambda: False, 0.05)
+        model = world_model_to_msg(world.step(0.3, 0.0, False), 'field')
+    assert watcher.spin_until(lambda: summaries, 10.0), procs['learner'].output()
+    done = summaries[-1]
+    assert (done.end_reason, done.goals_for, done.goals_against) == ('GOAL_AGAINST', 0, 1)
+    assert watcher.spin_until(lambda: False, 0.5) or procs['learner'].poll() is None
+    assert 'Traceback' not in procs['learner'].output()
+
+
+def test_counters_beyond_a_field_are_clamped_into_the_message() -> None:
+    done = Summary(10**30, -5.0, 2**40, 'TIMEOUT', -3, 2**33, Counter(shootGoal=2**35))
+    message = summary_to_msg(done, WorldState())
+    assert (message.episode, message.steps, message.goals_for, message.goals_against) == (
+        2**32 - 1, 2**32 - 1, 0, 2**32 - 1)
+    assert max(message.skill_executions) == 2**32 - 1
