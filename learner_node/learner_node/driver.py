@@ -73,15 +73,15 @@ class LearnerDriver:
         self.last: EpisodeSummary | None = None
         """The last of them (only the last is kept: a driver runs for a robot's life)."""
         self.safety_stops = 0
-        self._start_score = (0, 0)
-        self._score = (0, 0)
+        self._goals = [0, 0]
+        """Goals for and against in the open episode, counted from the goal events."""
 
     def _finish(self, reason: str) -> None:
         a = self.agent
         self.finished_count += 1
         self.last = EpisodeSummary(
             a.episodes, a.episode_return, a.episode_steps, reason,
-            self._score[0] - self._start_score[0], self._score[1] - self._start_score[1],
+            self._goals[0], self._goals[1],
             Counter(a.episode_skill_use), Counter(a.episode_owning), Counter(a.episode_outcomes),
             Counter(a.episode_skill_return), a.last_kick)
         self.in_episode = False
@@ -99,12 +99,13 @@ class LearnerDriver:
             if self.in_episode:
                 agent.truncate_episode()
                 self._finish('TIMEOUT' if state.events & EVENT_TIMEOUT else 'RESET')
-            self._start_score = self._score = (f.goals_for, f.goals_against)
+            self._goals = [0, 0]
             self.in_episode = True
             return DriverCommand(*agent.begin_episode(f))
         if not self.in_episode:
             return DriverCommand(*STOP)
-        self._score = (f.goals_for, f.goals_against)
+        self._goals[0] += bool(state.events & EVENT_GOAL_FOR)
+        self._goals[1] += bool(state.events & EVENT_GOAL_AGAINST)
         if state.events & (EVENT_GOAL_FOR | EVENT_GOAL_AGAINST):
             agent.end_episode(f)
             self._finish('GOAL_FOR' if state.events & EVENT_GOAL_FOR else 'GOAL_AGAINST')

@@ -46,8 +46,12 @@ SELECTOR_DIMS = (
 
 
 def cycle_reward(before: tuple[int, int], now: tuple[int, int]) -> float:
-    """Selection-level reward of one cycle from the score (for, against) before and after it."""
-    return STEP_REWARD + GOAL_REWARD * ((now[0] - before[0]) - (now[1] - before[1]))
+    """Selection-level reward of one cycle from the score (for, against) before and after it.
+
+    Only a rising count is a goal: a score that falls (a restarted source) rewards nothing.
+    """
+    scored, conceded = max(0, now[0] - before[0]), max(0, now[1] - before[1])
+    return STEP_REWARD + GOAL_REWARD * (scored - conceded)
 
 
 @dataclass

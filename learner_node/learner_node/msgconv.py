@@ -1,6 +1,7 @@
 """Finished episodes between ``driver.EpisodeSummary`` and soccer_interfaces/EpisodeSummary.
 
-Received messages are checked: a skill list that does not match the message's names is
+Counters are clamped into their fields' ranges on the way out (a message never fails to be
+built). Received messages are checked: a skill list that does not match the message's names is
 refused with a ValueError saying so.
 """
 
@@ -11,16 +12,17 @@ from collections import Counter
 from learner_node.driver import EpisodeSummary
 from learner_node.skills import SKILL_NAMES
 from soccer_interfaces import msg
+from worldmodel_node.msgconv import to_uint
 
 
 def summary_to_msg(summary: EpisodeSummary, ending: msg.WorldState) -> msg.EpisodeSummary:
     """The message of a finished episode; ``ending`` is the world state that ended it."""
     return msg.EpisodeSummary(
-        header=ending.header, episode=summary.episode, source=ending.source,
+        header=ending.header, episode=to_uint(summary.episode, 32), source=ending.source,
         end_reason=summary.reason, episode_return=float(summary.episode_return),
-        steps=summary.steps, goals_for=summary.goals_for, goals_against=summary.goals_against,
-        skill_names=list(SKILL_NAMES),
-        skill_executions=[summary.skill_use[name] for name in SKILL_NAMES])
+        steps=to_uint(summary.steps, 32), goals_for=to_uint(summary.goals_for, 32),
+        goals_against=to_uint(summary.goals_against, 32), skill_names=list(SKILL_NAMES),
+        skill_executions=[to_uint(summary.skill_use[name], 32) for name in SKILL_NAMES])
 
 
 def summary_from_msg(message: msg.EpisodeSummary) -> EpisodeSummary:

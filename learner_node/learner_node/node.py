@@ -13,6 +13,7 @@ SIGTERM) and through the ``~/save`` service.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -28,7 +29,7 @@ from learner_node.msgconv import summary_to_msg
 from learner_node.skills import SKILL_NAMES
 from soccer_interfaces.msg import Command, EpisodeSummary, LearnerStatus, WorldState
 from soccer_interfaces.srv import SaveCheckpoint
-from worldmodel_node.msgconv import world_state_from_msg
+from worldmodel_node.msgconv import to_uint, world_state_from_msg
 from worldmodel_node.node_support import declare, run_node
 from worldmodel_node.processing import WorldStateData
 from worldmodel_node.topics import (
@@ -91,6 +92,8 @@ class LearnerNode(Node):
         self.create_subscription(WorldState, WORLD_STATE, self._on_state, STREAM_QOS)
         self.create_service(SaveCheckpoint, '~/save', self._on_save)
         self._saved_at = self.agent.episodes
+        self.publish_failures = 0
+        """Messages that could not be built or published (logged, never fatal)."""
         self.get_logger().info(f'learning: skills {config.learn_skills}, selection '
                                f'{config.learn_selection}, random {config.random_selection}')
 
@@ -129,13 +132,14 @@ class LearnerNode(Node):
         state = world_state_from_msg(msg)
         finished = self.driver.finished_count
         decision = self.driver.on_state(state)
-        self._publish(msg, state, decision)
+        self._guarded('command and status', self._publish, msg, state, decision)
         if decision.safety_stop:
             self.get_logger().warning('world state stale or invalid: stopping the robot',
                                       throttle_duration_sec=2.0)
         if self.driver.finished_count > finished:
             done = self.driver.last
-            self._episodes.publish(summary_to_msg(done, msg))
+            self._guarded('episode summary',
+                          lambda: self._episodes.publish(summary_to_msg(done, msg)))
             self.get_logger().info(f'episode {done.episode}: {done.reason}, return '
                                    f'{done.episode_return:.0f} in {done.steps} cycles')
             if (self._checkpoint and self._every
@@ -152,20 +156,31 @@ class LearnerNode(Node):
         self._cmd_vel.publish(twist)
         a = self.agent
         status = LearnerStatus(
-            header=msg.header, cycle=msg.cycle, episode=a.episodes, source=msg.source,
-            active_skill=a.active or '', skill_age=a.skill_age, skill_names=list(SKILL_NAMES),
-            episode_return=a.episode_return, episode_steps=a.episode_steps,
+            header=msg.header, cycle=msg.cycle, episode=to_uint(a.episodes, 32),
+            source=msg.source, active_skill=a.active or '', skill_age=to_uint(a.skill_age, 32),
+            skill_names=list(SKILL_NAMES), episode_return=a.episode_return,
+            episode_steps=to_uint(a.episode_steps, 32),
             last_episode_return=(self.driver.last.episode_return
                                  if self.driver.last else 0.0),
-            total_steps=a.total_steps, learn_skills=a.config.learn_skills,
+            total_steps=to_uint(a.total_steps, 64), learn_skills=a.config.learn_skills,
             learn_selection=a.config.learn_selection,
             random_selection=a.config.random_selection,
             skill_epsilon=a.config.skill_params.epsilon,
             selection_epsilon=a.config.selection_params.epsilon,
-            refused_updates=a.refused_updates)
+            refused_updates=to_uint(a.refused_updates, 64))
         if state.valid:
             status.selector_q = [float(q) for q in a.selector_values(state.features)]
         self._status.publish(status)
+
+    def _guarded(self, what: str, publish: Callable[..., None], *args: object) -> None:
+        """Publish; a message that cannot be built or sent is logged and counted, not fatal."""
+        try:
+            publish(*args)
+        except (AssertionError, OverflowError, TypeError, ValueError) as exc:
+            self.publish_failures += 1
+            self.get_logger().error(f'could not publish the {what}: {exc} '
+                                    f'({self.publish_failures} failures so far)',
+                                    throttle_duration_sec=2.0)
 
     def _log(self, level: str, text: str) -> None:
         """Log, also while shutting down, when rosout is already gone with the context."""

@@ -25,6 +25,11 @@ _OPPONENT_FIELDS = ('x', 'y', 'theta', 'vx', 'vy')
 _FEATURES = tuple(Features.__dataclass_fields__)
 
 
+def to_uint(value: int, bits: int) -> int:
+    """``value`` clamped into an unsigned field of ``bits`` bits, so a message can carry it."""
+    return min(max(int(value), 0), (1 << bits) - 1)
+
+
 def seconds_to_time(seconds: float) -> Time:
     """A ``builtin_interfaces/Time`` for a non-negative time in seconds."""
     sec = math.floor(seconds)
