@@ -8,6 +8,7 @@ from collections import Counter
 from dataclasses import replace
 
 import numpy as np
+import pymunk
 import pytest
 
 from sim_node.config import (
@@ -188,6 +189,18 @@ def test_no_goal_beside_a_post(y: float) -> None:
     roll(world, 3.0, y, 3.0, 0.0)
     assert world.goals_for == 0 and world.done is None
     assert world.ball.position.x < world.config.field.half_length  # it bounced back
+
+
+@pytest.mark.parametrize('side', [1.0, -1.0])
+def test_nothing_of_a_post_sticks_into_the_field(side: float) -> None:
+    """Beside each post the field is free up to the goal line, and the goal mouth is open."""
+    world = empty_world()
+    f = world.config.field
+    for x, y in itertools.product((f.half_length - 0.02, f.half_length - 0.2),
+                                  (f.half_goal + 0.02, f.half_goal + 0.2, -f.half_goal - 0.02)):
+        assert not world.space.point_query((side * x, y), 0.0, pymunk.ShapeFilter()), (x, y)
+    assert not world.space.point_query((side * (f.half_length + 0.2), 0.0), 0.2,
+                                       pymunk.ShapeFilter())
 
 
 def test_ball_never_leaves_the_field() -> None:

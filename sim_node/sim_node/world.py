@@ -128,7 +128,7 @@ class World:
     # --- building -------------------------------------------------------------------------
 
     def _add_walls(self) -> None:
-        """Side walls, end walls beside the goals, and the goal boxes, all thick and static."""
+        """Side walls, end walls beside the goals, posts and the goal boxes, thick and static."""
         f = self.config.field
         hl, hw, hg, depth, r = f.half_length, f.half_width, f.half_goal, f.goal_depth, (
             f.wall_thickness / 2)
@@ -143,16 +143,23 @@ class World:
                 ((s * (hl + r), hg + r), (s * (hl + r), hw + r), wall),    # end wall, left part
                 ((s * (hl + r), -hg - r), (s * (hl + r), -hw - r), wall),  # end wall, right part
                 ((s * (gx + r), -hg - r), (s * (gx + r), hg + r), net),    # back of the goal
-                ((s * hl, hg + r), (s * (gx + r), hg + r), net),           # sides of the goal
-                ((s * hl, -hg - r), (s * (gx + r), -hg - r), net),
+                # Sides of the goal, from inside the end wall: a rounded end at the goal line
+                # would stick a wall's half thickness into the field at each post.
+                ((s * (hl + r), hg + r), (s * (gx + r), hg + r), net),
+                ((s * (hl + r), -hg - r), (s * (gx + r), -hg - r), net),
             ]
         body = self.space.static_body
-        for a, b, elasticity in segments:
-            wall = pymunk.Segment(body, a, b, r)
-            wall.elasticity = elasticity
-            wall.friction = 0.3
-            wall.collision_type = _WALL
-            self.space.add(wall)
+        shapes = [(pymunk.Segment(body, a, b, r), elasticity) for a, b, elasticity in segments]
+        # Square posts fill the corner between end wall and goal side up to the goal line.
+        shapes += [(pymunk.Poly(body, [(s * hl, t * hg), (s * (hl + 2 * r), t * hg),
+                                       (s * (hl + 2 * r), t * (hg + 2 * r)),
+                                       (s * hl, t * (hg + 2 * r))]), wall)
+                   for s in (1.0, -1.0) for t in (1.0, -1.0)]
+        for shape, elasticity in shapes:
+            shape.elasticity = elasticity
+            shape.friction = 0.3
+            shape.collision_type = _WALL
+            self.space.add(shape)
 
     def _add_ball(self) -> pymunk.Body:
         b = self.config.ball
