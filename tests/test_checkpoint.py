@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.trainer import play_episode
@@ -86,6 +87,18 @@ def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
         load(HierarchicalAgent(), path)
     with pytest.raises(CheckpointError, match='no such checkpoint'):
         load(HierarchicalAgent(), tmp_path / 'missing.npz')
+
+
+def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch
+                                                               ) -> None:
+    path = tmp_path / 'v1.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 1)
+    save(HierarchicalAgent(), path)
+    monkeypatch.undo()
+    with pytest.raises(CheckpointError, match=r'version 1, this learner reads version 2 .*'
+                                              'pre-train again'):
+        load(HierarchicalAgent(), path)
 
 
 SAVER = """

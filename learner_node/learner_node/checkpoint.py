@@ -25,7 +25,14 @@ from learner_node.hierarchy import HierarchicalAgent
 from learner_node.linear import LearningParams
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 1
+VERSION = 2
+"""2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
+mean something else and cannot be carried over)."""
+
+
+_CONFIG_KEYS = ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',
+                'interrupt_margin', 'selection_step_reward', 'bootstrap_timeouts')
+"""The agent's switches and settings a checkpoint keeps, beside the learning parameters."""
 
 
 class CheckpointError(Exception):
@@ -53,9 +60,7 @@ def _metadata(agent: HierarchicalAgent) -> dict:
         'rng': agent.rng.bit_generator.state,
         'config': {'skill_params': asdict(c.skill_params),
                    'selection_params': asdict(c.selection_params),
-                   'learn_skills': c.learn_skills, 'learn_selection': c.learn_selection,
-                   'random_selection': c.random_selection, 'interrupt': c.interrupt,
-                   'interrupt_margin': c.interrupt_margin},
+                   **{key: getattr(c, key) for key in _CONFIG_KEYS}},
     }
 
 
@@ -115,7 +120,8 @@ def _read(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
         raise CheckpointError(f'{path}: not a soccer learner checkpoint')
     if meta.get('version') != VERSION:
         raise CheckpointError(f'{path}: format version {meta.get("version")}, this learner '
-                              f'reads version {VERSION}')
+                              f'reads version {VERSION} (its skills are defined differently: '
+                              'pre-train again)')
     return meta, arrays
 
 
@@ -140,8 +146,7 @@ def _check(path: Path, agent: HierarchicalAgent, meta: dict,
     config = meta['config']
     LearningParams(**config['skill_params'])
     LearningParams(**config['selection_params'])
-    for key in ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',
-                'interrupt_margin'):
+    for key in _CONFIG_KEYS:
         config[key]
     np.random.PCG64().state = meta['rng']
     if not isinstance(meta['skills'], dict) or not isinstance(meta['selector'], dict):
@@ -166,8 +171,7 @@ def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray]) 
     for runner in agent.skills.values():
         runner.learner.params = c.skill_params
     agent.selector.params = c.selection_params
-    for key in ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',
-                'interrupt_margin'):
+    for key in _CONFIG_KEYS:
         setattr(c, key, saved[key])
     agent.apply_switches()
     agent.abandon()

@@ -97,7 +97,7 @@ class LearnerDriver:
             agent.abandon()
         if state.events & EVENT_EPISODE_START:
             if self.in_episode:
-                agent.truncate_episode()
+                agent.truncate_episode(timeout=bool(state.events & EVENT_TIMEOUT))
                 self._finish('TIMEOUT' if state.events & EVENT_TIMEOUT else 'RESET')
             self._goals = [0, 0]
             self.in_episode = True

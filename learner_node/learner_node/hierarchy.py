@@ -4,17 +4,19 @@ The selector learns by Q(lambda), each skill by Sarsa(lambda).
 
 Each 10 Hz cycle the agent gets the features of the new world model and returns a command. A
 running skill takes one Sarsa step (reward -1, +100 on success, -100 on failure); when it ends,
-the selector takes one SMDP step with the reward accumulated meanwhile (-1 per cycle, +100 for
-a goal scored, -100 for one conceded) and the skill's duration, and picks the next skill among
-those that apply. ``learn_skills`` and ``learn_selection`` switch each level's learning; with
-``random_selection`` the selector picks uniformly. ``interrupt`` (off by default, as in the
+the selector takes one SMDP step with the reward accumulated meanwhile (-0.1 per cycle, +100
+for a goal scored, -100 for one conceded) and the skill's duration, and picks the next skill
+among those that apply. The selector tiles its state per object (``SELECTOR_GROUPS``), and a
+step cut by the episode's time limit is learned as a truncation. ``learn_skills`` and
+``learn_selection`` switch each level's learning; with ``random_selection`` the selector picks
+uniformly. ``interrupt`` (off by default, as in the
 paper) ends a skill early when another's value is clearly higher (Sutton, Precup & Singh 1999).
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -28,11 +30,12 @@ from learner_node.skills import (
     Progress,
     Skill,
 )
-from learner_node.tilecoding import Dimension, TileCoder
+from learner_node.tilecoding import Dimension, TileCoder, TileGroups
 from sim_node.config import RobotConfig
 from worldmodel_node.features import Features
 
 Command = tuple[float, float, bool]
+STOP_COMMAND: Command = (0.0, 0.0, False)
 GOAL_REWARD = 100.0
 """Selection level: reward for a goal scored (its negative for a goal conceded)."""
 PI = np.pi
@@ -43,15 +46,28 @@ SELECTOR_DIMS = (
     Dimension('ball_visible', -0.5, 1.5, 2), Dimension('opp_visible', -0.5, 1.5, 2),
 )
 """The paper's selector state: angle and distance to ball, opponent and goal; the two flags."""
+SELECTOR_GROUPS = (
+    ('ball_dist', 'ball_angle', 'ball_visible'), ('opp_dist', 'opp_angle', 'opp_visible'),
+    ('goal_dist', 'goal_angle'), ('ball_dist', 'ball_angle', 'goal_dist', 'goal_angle'),
+)
+"""Per-object tilings of the selector's state: the ball, the opponent, the goal, and the ball
+against the goal. One joint tiling of all eight features visited each (tile, option) only 3-4
+times in 500 episodes, so the optimistic initial 0 drove the choices."""
+SELECTION_STEP_REWARD = -0.1
+"""Selection level: reward per cycle. Small beside a goal, so that conceding (-100) is never
+worth more than playing on to the time limit (600 cycles: -60). The paper's -1 per cycle made
+a quick own goal (about -120) far better than a timeout (-600)."""
 
 
-def cycle_reward(before: tuple[int, int], now: tuple[int, int]) -> float:
+def cycle_reward(before: tuple[int, int], now: tuple[int, int],
+                 step: float = SELECTION_STEP_REWARD) -> float:
     """Selection-level reward of one cycle from the score (for, against) before and after it.
 
-    Only a rising count is a goal: a score that falls (a restarted source) rewards nothing.
+    ``step`` per cycle, +-100 a goal. Only a rising count is a goal: a score that falls (a
+    restarted source) rewards nothing.
     """
     scored, conceded = max(0, now[0] - before[0]), max(0, now[1] - before[1])
-    return STEP_REWARD + GOAL_REWARD * (scored - conceded)
+    return step + GOAL_REWARD * (scored - conceded)
 
 
 @dataclass
@@ -70,7 +86,15 @@ class AgentConfig:
     """End a skill early when another applicable one is worth ``interrupt_margin`` more."""
     interrupt_margin: float = 10.0
     selector_tilings: int = 8
+    """Tilings of each selector group (or of the one joint tiling)."""
     selector_table_size: int = 2**15
+    selector_groups: tuple[tuple[str, ...], ...] | None = SELECTOR_GROUPS
+    """Per-object tilings of the selector state; None: one joint tiling (the old design)."""
+    selection_step_reward: float = SELECTION_STEP_REWARD
+    """Selection-level reward per cycle (the paper: -1)."""
+    bootstrap_timeouts: bool = True
+    """Learn the selector's step cut by a time limit towards the value where it was cut
+    (a truncation); False: drop it unlearned (the old design)."""
     robot: RobotConfig = field(default_factory=RobotConfig)
 
 
@@ -90,10 +114,13 @@ class SkillRunner:
         """The skill-level return of the current execution so far."""
         self._action = -1
         self._held = False
+        self._kicking = False
+        self._pending = 0.0
 
     def _command(self, action: int) -> Command:
         self._action = action
         v, omega, kick = self.skill.actions[action]
+        self._kicking = kick
         return v * self.robot.max_v, omega * self.robot.max_omega, kick
 
     def reset_progress(self, f: Features) -> None:
@@ -101,6 +128,8 @@ class SkillRunner:
         self.progress = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
                                  start=(f.x, f.y))
         self._held = f.ball_in_fingers
+        self._pending = 0.0
+        """Reward of the cycles spent waiting for a kick's outcome (``kick_ends_choice``)."""
 
     def judge(self, f: Features, kicked: bool) -> str:
         """How the execution stands after an action led to ``f``.
@@ -130,14 +159,19 @@ class SkillRunner:
 
     def step(self, f: Features) -> tuple[Command | None, str]:
         """Learn from the last action's outcome; the next command, or None and how it ended."""
-        outcome = self.judge(f, self.skill.actions[self._action][2])
+        outcome = self.judge(f, self._kicking)
+        p = self.progress
         if outcome != 'running':
             reward = STEP_REWARD + (SUCCESS_REWARD if outcome == 'success' else FAILURE_REWARD)
             self.execution_return += reward
-            self.learner.step(reward, None, terminal=True)
+            self.learner.step(self._pending + reward, None, terminal=True)
             return None, outcome
-        self.steps += 1
         self.execution_return += STEP_REWARD
+        if self.skill.kick_ends_choice and p.kicked and not f.ball_in_fingers:
+            self._pending += STEP_REWARD  # waiting for the kick's outcome: no choice to make
+            self._kicking = False
+            return STOP_COMMAND, outcome
+        self.steps += 1
         return self._command(self.learner.step(STEP_REWARD, self.skill.state(f))), outcome
 
     def abandon(self) -> None:
@@ -154,9 +188,11 @@ class HierarchicalAgent:
         self.rng = np.random.default_rng(seed)
         self.skills = {name: SkillRunner(SKILLS[name], c.skill_params, self.rng, c.robot)
                        for name in SKILL_NAMES}
-        self.selector = SmdpQLambda(
-            TileCoder(SELECTOR_DIMS, c.selector_tilings, c.selector_table_size),
-            len(SKILL_NAMES), c.selection_params, self.rng)
+        coder = (TileCoder(SELECTOR_DIMS, c.selector_tilings, c.selector_table_size)
+                 if c.selector_groups is None else
+                 TileGroups(SELECTOR_DIMS, c.selector_groups, c.selector_tilings,
+                            c.selector_table_size))
+        self.selector = SmdpQLambda(coder, len(SKILL_NAMES), c.selection_params, self.rng)
         self.episodes = 0
         """Episodes finished since the very first start (checkpointed)."""
         self.total_steps = 0
@@ -181,6 +217,8 @@ class HierarchicalAgent:
         self._option_reward = 0.0
         self._option_cycles = 0
         self._score = (0, 0)
+        self._last: Features | None = None
+        """The situation the agent last acted in (where a time limit cuts an episode)."""
         self.apply_switches()
 
     # --- switches -----------------------------------------------------------------------
@@ -233,7 +271,8 @@ class HierarchicalAgent:
 
     def _cycle_reward(self, f: Features) -> float:
         """Selection-level reward of the last cycle: -1, +-100 for a goal."""
-        reward = cycle_reward(self._score, (f.goals_for, f.goals_against))
+        reward = cycle_reward(self._score, (f.goals_for, f.goals_against),
+                              self.config.selection_step_reward)
         self._score = (f.goals_for, f.goals_against)
         return reward
 
@@ -262,6 +301,7 @@ class HierarchicalAgent:
         return self._act(f)
 
     def _act(self, f: Features) -> Command:
+        self._last = f
         self.total_steps += 1
         self.episode_steps += 1
         command = self._continue(f)
@@ -315,11 +355,19 @@ class HierarchicalAgent:
         self.active = None
         self.episodes += 1
 
-    def truncate_episode(self) -> None:
-        """The episode was cut off (timeout, reset from outside).
+    def truncate_episode(self, timeout: bool = False) -> None:
+        """The episode was cut off (``timeout``: by its time limit; else reset from outside).
 
-        No terminal state, so no last update: the open steps are closed, the episode counted.
+        No terminal state. A time limit is a truncation: with ``bootstrap_timeouts`` the
+        selector's open step is learned towards the value of the situation where it was cut;
+        otherwise (and after a reset) the open steps are closed without an update. The
+        episode is counted.
         """
+        c = self.config
+        if (timeout and c.bootstrap_timeouts and self.selector.active and self._option_cycles
+                and self._last is not None):
+            self.selector.truncate(self._option_reward, self._option_cycles,
+                                   self._selector_state(self._last), self._allowed(self._last))
         self.abandon()
         self.episodes += 1
 
@@ -340,3 +388,12 @@ class HierarchicalAgent:
         """TD updates refused anywhere in the hierarchy (NaN or infinite errors)."""
         return self.selector.refused_updates + sum(
             r.learner.refused_updates for r in self.skills.values())
+
+
+def freeze(agent: HierarchicalAgent) -> None:
+    """Make an agent act greedily at both levels and learn nothing (to evaluate its policy)."""
+    agent.config.learn_skills = agent.config.learn_selection = False
+    agent.config.random_selection = False
+    for learner in (agent.selector, *(r.learner for r in agent.skills.values())):
+        learner.params = replace(learner.params, epsilon=0.0)
+    agent.apply_switches()

@@ -164,3 +164,16 @@ class SmdpQLambda(LinearLearner):
         else:
             self.traces.clear()
         return option
+
+    def truncate(self, reward: float, duration: int, state: np.ndarray,
+                 allowed: np.ndarray | None = None) -> None:
+        """The episode was cut off by its time limit in ``state``, not ended there.
+
+        A time limit is not part of the task: the open step is learned towards the value of
+        where it was cut (reward plus gamma^t max Q there), then closed without a next choice.
+        """
+        delta = self._td_start(reward)
+        q_next = self.state_values(state)
+        best = float(q_next[allowed].max() if allowed is not None else q_next.max())
+        self._update(delta + self.params.gamma ** duration * best)
+        self.abandon()

@@ -64,6 +64,13 @@ class Skill:
     max_cycles: int
     tilings: int = 8
     table_size: int = 2**14
+    pretrain_factor: int = 1
+    """Pre-training executions in multiples of the common budget (shootGoal needs 4x: 47 %
+    success after 1000 executions, 83 %, the hand-coded shot's rate, after 4000)."""
+    kick_ends_choice: bool = False
+    """After a kick from the fingers nothing the robot does changes the outcome: the skill
+    stops choosing and the kick's step is learned from the outcome once it is decided (one
+    extended step), instead of through cycles whose features say nothing of the ball."""
     actions: tuple[tuple[float, float, bool], ...] = field(init=False)
     """Every (v fraction, omega fraction, kick) the skill can choose, in a fixed order."""
 
@@ -104,6 +111,24 @@ FREED = 0.4
 """freeFromStall succeeds once the robot moved this far from where it stalled, unstalled, m."""
 CLEARED_DISTANCE = 3.0
 """shootAway succeeds when the kicked ball is this far from the own goal's centre, metres."""
+DANGER_DISTANCE = 3.0
+"""shootAway applies with the ball held this close to the own goal's centre, metres."""
+SHOOT_DISTANCE = 4.0
+"""shootGoal applies with the ball held this close to the goal's centre, metres (beyond it a
+normal kick dies before the goal line)."""
+SHOOTING_RANGE = 3.0
+"""dribbleBall's goal: the ball held this close to the goal's centre, metres."""
+AIMED = math.radians(10.0)
+"""turnBall's goal: the aim angle within this, radians."""
+STOPPED = 0.3
+"""A released ball slower than this (m/s) has come to rest: its shot or clearance is decided."""
+HANDOVER_SPEED = 0.6
+"""approachBall's and dribbleBall's goals: the ball between the fingers with the robot no
+faster than this, m/s. A ball hit at full speed touches the fingers and bounces off, or is
+lost at the next skill's first braking: no possession (the hand-coded approach arrives at up
+to 0.5 m/s, the hand-coded dribble runs at 0.6 m/s)."""
+SETTLE = 3
+"""Cycles after a release before a ball's speed is believed (the kick's first cycles)."""
 
 
 def _ball_own_goal_distance(f: Features) -> float:
@@ -113,29 +138,67 @@ def _ball_own_goal_distance(f: Features) -> float:
                          - 2 * f.ball_dist * f.own_goal_dist * math.cos(delta)))
 
 
+def _ball_stopped(f: Features, p: Progress) -> bool:
+    """Released a while ago and (as far as it is seen) no longer rolling."""
+    return p.since_release > SETTLE and math.hypot(f.ball_vx, f.ball_vy) < STOPPED
+
+
 def _cleared(f: Features, p: Progress) -> bool:
-    """Kicked, and the ball (when seen) is well away from the own goal."""
-    if not p.kicked or f.ball_in_fingers or p.since_release < 5:
+    """Kicked, the ball out of danger: far from the own goal and not rolling back towards it.
+
+    The own goal is at -x in the field frame, so a ball rolling towards it has ball_vx < 0.
+    """
+    if not p.kicked or f.ball_in_fingers or p.since_release <= SETTLE or _conceded(f, p):
         return False
-    return not _ball_seen(f) or _ball_own_goal_distance(f) > CLEARED_DISTANCE
+    if not _ball_seen(f):
+        return True
+    return (_ball_own_goal_distance(f) > CLEARED_DISTANCE
+            and (f.ball_vx >= 0.0 or _ball_stopped(f, p)))
 
 
-def _kick_resolved_without_goal(f: Features, p: Progress) -> bool:
-    return (not f.ball_in_fingers and p.since_release >= 20) or _conceded(f, p)
+def _clearance_failed(f: Features, p: Progress) -> bool:
+    """Conceded, let go without a kick, or the kicked ball came to rest still in danger."""
+    return (_conceded(f, p) or (not f.ball_in_fingers and not p.kicked)
+            or (p.kicked and _ball_seen(f) and _ball_stopped(f, p)
+                and _ball_own_goal_distance(f) <= CLEARED_DISTANCE))
 
 
-_DIST = Dimension('ball_dist', 0.0, 5.0, 10)
-_BALL_ANGLE = Dimension('ball_angle', -PI, PI, 16, wrap=True)
+def _shot_missed(f: Features, p: Progress) -> bool:
+    """The shot is decided without a goal.
+
+    Conceded, the ball lost without a kick, or the kicked ball stopped or out of sight (and
+    memory) before reaching the goal: no fixed window that a slower kicker could not meet.
+    """
+    if _conceded(f, p) or (not f.ball_in_fingers and not p.kicked):
+        return True
+    return p.kicked and not f.ball_in_fingers and (_ball_stopped(f, p) or not _ball_seen(f))
+
+
+def _in_dribble_domain(f: Features) -> bool:
+    return f.ball_in_fingers and f.goal_dist >= SHOOTING_RANGE
+
+
+def _in_turn_domain(f: Features) -> bool:
+    return f.ball_in_fingers and abs(aim_angle(f)) >= AIMED
+
+
 _V = Dimension('v', -1.0, 1.0, 4)
 _OMEGA = Dimension('omega', -PI, PI, 6)
+"""Turn rate (rad/s), coarse: finer tiles over what turnBall commands (+-1 rad/s) kept it
+from learning within 1000 executions (0 % success against 97 %)."""
+_DRIBBLE_OMEGA = Dimension('omega', -1.0, 1.0, 6)
+"""Turn rate (rad/s) over what dribbleBall commands (at most about 0.3 rad/s)."""
+_AHEAD = Dimension('ball_angle', -PI / 2, PI / 2, 12)
+"""The ball's bearing, fine ahead (15 degree tiles); beyond 90 degrees it falls in the end
+tiles, where the answer is the same: turn hard."""
 
 SKILLS: dict[str, Skill] = {s.name: s for s in (
-    Skill('approachBall', (_DIST, _BALL_ANGLE, _V),
+    Skill('approachBall', (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V),
           v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
           kick=False,
           applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers,
-          success=lambda f, p: f.ball_in_fingers,
-          failure=lambda f, p: not _ball_seen(f) or f.stalled,
+          success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
+          failure=lambda f, p: (not _ball_seen(f) and not f.ball_in_fingers) or f.stalled,
           scenario='approachBall', max_cycles=150),
     Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                          Dimension('theta', -PI, PI, 8, wrap=True)),
@@ -144,35 +207,35 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           success=lambda f, p: _ball_seen(f),
           failure=lambda f, p: False,
           scenario='searchBall', max_cycles=150),
-    Skill('turnBall', (Dimension('aim_angle', -PI, PI, 16, wrap=True), _OMEGA),
+    Skill('turnBall', (Dimension('aim_angle', -PI, PI, 16, wrap=True), _OMEGA, _V),
           v_levels=(0.1, 0.2, 0.3), omega_levels=(-0.25, -0.15, -0.05, 0.0, 0.05, 0.15, 0.25),
           kick=False,
-          applicable=lambda f: f.ball_in_fingers,
-          success=lambda f, p: f.ball_in_fingers and abs(aim_angle(f)) < math.radians(10.0),
+          applicable=_in_turn_domain,
+          success=lambda f, p: f.ball_in_fingers and abs(aim_angle(f)) < AIMED,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='turnBall', max_cycles=100),
     Skill('dribbleBall', (Dimension('goal_dist', 0.0, 9.0, 9),
-                          Dimension('aim_angle', -PI, PI, 12, wrap=True), _OMEGA),
+                          Dimension('aim_angle', -PI, PI, 12, wrap=True), _DRIBBLE_OMEGA),
           v_levels=(0.3, 0.6, 0.8), omega_levels=(-0.3, -0.1, 0.0, 0.1, 0.3), kick=False,
-          applicable=lambda f: f.ball_in_fingers,
-          success=lambda f, p: f.ball_in_fingers and f.goal_dist < 3.0,
+          applicable=_in_dribble_domain,
+          success=lambda f, p: (f.ball_in_fingers and f.goal_dist < SHOOTING_RANGE
+                                and f.v <= HANDOVER_SPEED),
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='dribbleBall', max_cycles=150),
-    Skill('shootGoal', (Dimension('goal_left_angle', -PI, PI, 16, wrap=True),
-                        Dimension('goal_right_angle', -PI, PI, 16, wrap=True),
-                        Dimension('opp_angle', -PI, PI, 8, wrap=True)),
+    Skill('shootGoal', (Dimension('aim_angle', -0.6, 0.6, 24),
+                        Dimension('goal_dist', 1.0, SHOOT_DISTANCE, 3)),
           v_levels=(0.0,), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
-          applicable=lambda f: f.ball_in_fingers,
+          applicable=lambda f: f.ball_in_fingers and f.goal_dist < SHOOT_DISTANCE,
           success=_scored,
-          failure=_kick_resolved_without_goal,
-          scenario='shootGoal', max_cycles=80),
+          failure=_shot_missed,
+          scenario='shootGoal', max_cycles=150, pretrain_factor=4, kick_ends_choice=True),
     Skill('shootAway', (Dimension('own_goal_angle', -PI, PI, 12, wrap=True),
-                        Dimension('own_goal_dist', 0.0, 6.0, 6)),
+                        Dimension('own_goal_dist', 0.0, DANGER_DISTANCE, 6)),
           v_levels=(0.0, 0.1), omega_levels=(-0.22, -0.1, 0.0, 0.1, 0.22), kick=True,
-          applicable=lambda f: f.ball_in_fingers,
+          applicable=lambda f: f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE,
           success=_cleared,
-          failure=lambda f, p: _conceded(f, p) or (not f.ball_in_fingers and not p.kicked),
-          scenario='shootAway', max_cycles=80),
+          failure=_clearance_failed,
+          scenario='shootAway', max_cycles=120, kick_ends_choice=True),
     Skill('freeFromStall', (_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                             Dimension('theta', -PI, PI, 8, wrap=True)),
           v_levels=(-0.5, 0.0, 0.5), omega_levels=(-0.5, 0.0, 0.5), kick=False,

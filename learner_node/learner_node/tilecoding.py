@@ -3,7 +3,8 @@
 Several tilings, each offset from the others by a fraction of a tile, cover the feature space;
 a state activates exactly one tile per tiling, so nearby states share most of their tiles and
 distant ones few. Each feature has its own range and resolution (tiles across the range); angle
-features wrap around, so -pi and pi are neighbours. Tiles are hashed into a fixed-size table.
+features wrap around, so -pi and pi are neighbours. Tiles are hashed into a fixed-size table
+(splitmix64's finaliser over a linear key, near the ideal collision rate).
 
 Offsets follow Miller & Glanz / Sutton's tiles3: tiling t is displaced by t * (1, 3, 5, ...) / n
 tile widths, which spreads the tilings evenly without aligning them along the diagonals.
@@ -20,6 +21,10 @@ _PRIMES = np.array([1_000_003, 2_000_029, 3_000_017, 4_000_037, 5_000_011, 6_000
                     7_000_003, 8_000_009, 9_000_011, 10_000_019, 11_000_027, 12_000_017],
                    dtype=np.int64)
 _TILING_PRIME = np.int64(999_999_937)
+_GROUP_PRIME = np.int64(1_000_000_007)
+_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_S30, _S27, _S31 = np.uint64(30), np.uint64(27), np.uint64(31)
+"""splitmix64's finaliser (Steele, Lea & Flood 2014): multipliers and shifts."""
 
 
 @dataclass(frozen=True)
@@ -38,7 +43,9 @@ class Dimension:
 class TileCoder:
     """Maps a feature vector to one active tile index per tiling, in [0, size)."""
 
-    def __init__(self, dims: Sequence[Dimension], tilings: int = 8, size: int = 4096) -> None:
+    def __init__(self, dims: Sequence[Dimension], tilings: int = 8, size: int = 4096,
+                 salt: int = 0) -> None:
+        """``salt`` tells apart coders that share one table (see ``TileGroups``)."""
         if not dims:
             raise ValueError('a tile coder needs at least one dimension')
         if len(dims) > len(_PRIMES):
@@ -51,6 +58,7 @@ class TileCoder:
         self.dims = tuple(dims)
         self.tilings = tilings
         self.size = size
+        self._size_u64 = np.uint64(size)
         n = len(dims)
         self._low = np.array([d.low for d in dims])
         self._scale = np.array([d.tiles / (d.high - d.low) for d in dims])
@@ -61,7 +69,8 @@ class TileCoder:
         odd = 2 * np.arange(n) + 1
         self._offsets = (np.arange(tilings)[:, None] * odd[None, :] / tilings) % 1.0
         self._primes = _PRIMES[:n]
-        self._tiling_hash = np.arange(tilings, dtype=np.int64) * _TILING_PRIME
+        self._tiling_hash = (np.arange(tilings, dtype=np.int64) * _TILING_PRIME
+                             + np.int64(salt) * _GROUP_PRIME)
         self._keys_seen: dict[tuple[int, ...], int] | None = None
 
     def track_collisions(self) -> None:
@@ -82,8 +91,12 @@ class TileCoder:
     def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
         """The active tile of each tiling, as indices into the table (int64, length tilings)."""
         coords = self.coordinates(state)
-        hashed = (coords * self._primes).sum(axis=1) + self._tiling_hash
-        index = hashed % self.size
+        key = ((coords * self._primes).sum(axis=1) + self._tiling_hash).astype(np.uint64)
+        # splitmix64's finaliser spreads the linear key over every bit: the bare key modulo
+        # the size collided 14 % on the selector's tiles, near twice the ideal's 6.4 %.
+        key = (key ^ (key >> _S30)) * _M1
+        key = (key ^ (key >> _S27)) * _M2
+        index = ((key ^ (key >> _S31)) % self._size_u64).astype(np.int64)
         if self._keys_seen is not None:
             for t, row in enumerate(coords):
                 self._keys_seen.setdefault((t, *row.tolist()), int(index[t]))
@@ -91,18 +104,62 @@ class TileCoder:
 
     def tiles_seen(self) -> int:
         """Distinct tiles seen since ``track_collisions()``."""
+        return len(self.seen_indices())
+
+    def seen_indices(self) -> list[int]:
+        """The table entry of each distinct tile seen since ``track_collisions()``."""
         if self._keys_seen is None:
             raise RuntimeError('call track_collisions() before tiles_seen()')
-        return len(self._keys_seen)
+        return list(self._keys_seen.values())
 
     def collision_rate(self) -> float:
         """Share of distinct tiles seen that share their table entry with another tile.
 
         Needs ``track_collisions()`` first; 0.0 when nothing was seen.
         """
-        if self._keys_seen is None:
-            raise RuntimeError('call track_collisions() before collision_rate()')
-        if not self._keys_seen:
-            return 0.0
-        distinct = len(set(self._keys_seen.values()))
-        return 1.0 - distinct / len(self._keys_seen)
+        seen = self.seen_indices()
+        return 1.0 - len(set(seen)) / len(seen) if seen else 0.0
+
+
+class TileGroups:
+    """Several tile coders over groups of one state's features, sharing one table.
+
+    Each group (for example the ball's distance and angle) is tiled on its own, so what is
+    learned of one object generalises over every value of the others; the active tiles of all
+    groups together make the state's. The interface is ``TileCoder``'s.
+    """
+
+    def __init__(self, dims: Sequence[Dimension], groups: Sequence[Sequence[str]],
+                 tilings: int = 8, size: int = 4096) -> None:
+        names = [d.name for d in dims]
+        unknown = {n for group in groups for n in group} - set(names)
+        if not groups or unknown:
+            raise ValueError(f'need at least one group, of known features (unknown: '
+                             f'{sorted(unknown)})')
+        self.dims = tuple(dims)
+        self.size = size
+        self._columns = [np.array([names.index(n) for n in group]) for group in groups]
+        self.coders = [TileCoder([dims[i] for i in columns], tilings, size, salt=g)
+                       for g, columns in enumerate(self._columns)]
+        self.tilings = tilings * len(groups)
+        """Active tiles per state, over all groups."""
+
+    def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The active tiles of every group, as indices into the shared table."""
+        x = np.asarray(state, dtype=np.float64)
+        return np.concatenate([c.indices(x[cols])
+                               for c, cols in zip(self.coders, self._columns, strict=True)])
+
+    def track_collisions(self) -> None:
+        """Start remembering every distinct tile of every group (see ``TileCoder``)."""
+        for c in self.coders:
+            c.track_collisions()
+
+    def tiles_seen(self) -> int:
+        """Distinct tiles seen since ``track_collisions()``, over all groups."""
+        return sum(c.tiles_seen() for c in self.coders)
+
+    def collision_rate(self) -> float:
+        """Share of distinct tiles of all groups that share their table entry with another."""
+        seen = [index for c in self.coders for index in c.seen_indices()]
+        return 1.0 - len(set(seen)) / len(seen) if seen else 0.0

@@ -15,7 +15,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from learner_node.checkpoint import CheckpointError, load, save
@@ -25,7 +25,7 @@ from learner_node.skills import SKILL_NAMES, SKILLS
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.atomic import atomic_path
-from worldmodel_node.features import compute_features
+from worldmodel_node.features import Features
 from worldmodel_node.model import EpisodeEnd, WorldModel
 from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
 
@@ -97,36 +97,64 @@ def play_episode(world: World, agent: HierarchicalAgent, scenario: str) -> Episo
     return HeadlessGame(world, agent, scenario).play(1)[0]
 
 
-def run_skill(world: World, agent: HierarchicalAgent, name: str,
-              handcoded: bool = False) -> str:
-    """One execution of a skill in its scenario: 'success', 'failure' or 'cut'.
+@dataclass
+class Execution:
+    """How one execution of a skill in its scenario went."""
 
-    'cut' when the episode ended first or the skill did not apply at the start. With
-    ``handcoded`` the hand-coded skill acts and the learned skill's conditions judge it (no
-    learning).
+    outcome: str
+    """'success', 'failure' or 'cut' (the episode ended first, or the skill did not apply)."""
+    cycles: int = 0
+    """Actions taken."""
+    speed: float = 0.0
+    """Mean translational speed driven over those cycles, m/s."""
+
+
+def execute_skill(world: World, agent: HierarchicalAgent, name: str,
+                  handcoded: bool = False) -> Execution:
+    """One execution of a skill in its scenario, seen through the game's world-model processing.
+
+    The skill perceives what it would in the game: ``WorldModelProcessor`` features, with a
+    briefly unseen ball remembered. With ``handcoded`` the hand-coded skill acts and the
+    learned skill's conditions judge it (no learning).
     """
-    skill, runner, field = SKILLS[name], agent.skills[name], world.config.field
-    features = compute_features(reset(world, skill.scenario, world.done or EpisodeEnd.NONE),
-                                field)
+    skill, runner = SKILLS[name], agent.skills[name]
+    processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
+
+    def perceive(model: WorldModel) -> Features:
+        state = processor.process(model, model.stamp)
+        if isinstance(state, Rejected):
+            raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+        return state.features
+
+    features = perceive(reset(world, skill.scenario, world.done or EpisodeEnd.NONE))
     if not skill.applicable(features):
-        return 'cut'
+        return Execution('cut')
     if handcoded:
         runner.reset_progress(features)
         command = skill.handcoded(features, agent.config.robot)
     else:
         command = runner.start(features)
+    cycles, distance = 0, 0.0
     while True:
-        features = compute_features(world.step(*command), field)
+        model = world.step(*command)
+        features = perceive(model)
+        cycles, distance = cycles + 1, distance + abs(model.v)
         if handcoded:
             outcome = runner.judge(features, command[2])
             command = skill.handcoded(features, agent.config.robot)
         else:
             command, outcome = runner.step(features)
         if outcome != 'running':
-            return outcome
+            return Execution(outcome, cycles, distance / cycles)
         if world.done is not None:
             runner.abandon()
-            return 'cut'
+            return Execution('cut', cycles, distance / cycles)
+
+
+def run_skill(world: World, agent: HierarchicalAgent, name: str,
+              handcoded: bool = False) -> str:
+    """The outcome of one execution of a skill in its scenario (see ``execute_skill``)."""
+    return execute_skill(world, agent, name, handcoded).outcome
 
 
 def success_rate(world: World, agent: HierarchicalAgent, name: str, executions: int,
@@ -206,12 +234,16 @@ def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
 
 def pretrain(agent: HierarchicalAgent, world: World, names: list[str], executions: int,
              show: bool = True) -> dict[str, float]:
-    """Pre-train skills alone in their scenarios; each skill's success rate over the last 100."""
+    """Pre-train skills alone in their scenarios; each skill's success rate over the last 100.
+
+    ``executions`` per skill, times the skill's ``pretrain_factor``.
+    """
     rates = {}
     for name in names:
-        bar = ProgressBar(executions, f'{name:13s}', show)
+        budget = executions * SKILLS[name].pretrain_factor
+        bar = ProgressBar(budget, f'{name:13s}', show)
         recent: list[str] = []
-        for i in range(executions):
+        for i in range(budget):
             recent = [*recent[-99:], run_skill(world, agent, name)]
             judged = [o for o in recent if o != 'cut']
             rate = sum(o == 'success' for o in judged) / max(1, len(judged))
@@ -225,7 +257,8 @@ def _parser() -> argparse.ArgumentParser:
                                      description=__doc__.split('\n')[0])
     parser.add_argument('--scenario', default='goalkeeper', choices=list(SCENARIOS))
     parser.add_argument('--episodes', type=int, default=500,
-                        help='episodes (with --skill: executions per skill)')
+                        help='episodes (with --skill: executions per skill, times its '
+                             'pretrain_factor)')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--learn-skills', action=argparse.BooleanOptionalAction, default=True)
     parser.add_argument('--learn-selection', action=argparse.BooleanOptionalAction,

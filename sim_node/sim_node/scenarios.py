@@ -63,12 +63,24 @@ def _goal_angle(world: World, x: float, y: float) -> float:
     return math.atan2(-y, world.config.field.half_length - x)
 
 
+ARRIVAL_SPEED = (0.0, 0.8)
+"""Speeds (m/s) at which a robot that just got the ball may still be driving: scenarios of
+skills that take over from approachBall start anywhere in this range (measured in the game:
+approachBall hands over at up to about 0.8 m/s)."""
+
+
 def _ball_with_learner(world: World, x_range: tuple[float, float],
-                       heading: Callable[[float, float], float]) -> None:
-    """Learner somewhere in ``x_range`` with the ball between its fingers."""
+                       heading: Callable[[float, float], float],
+                       speed: tuple[float, float] = (0.0, 0.0)) -> None:
+    """Learner somewhere in ``x_range`` with the ball between its fingers.
+
+    It drives straight ahead at a speed drawn from ``speed`` (m/s), the ball rolling along.
+    """
     x, y, _ = _free_pose(world, x_range, [], theta=0.0)
-    world.place_robot(world.learner, x, y, heading(x, y))
-    world.place_ball(*world.ball_in_front(world.learner))
+    theta, v = heading(x, y), _uniform(world, *speed) if speed[1] > 0 else 0.0
+    world.place_robot(world.learner, x, y, theta, v)
+    world.place_ball(*world.ball_in_front(world.learner), v * math.cos(theta),
+                     v * math.sin(theta))
 
 
 def _place_goalkeeper(world: World) -> tuple[float, float, float]:
@@ -79,15 +91,26 @@ def _place_goalkeeper(world: World) -> tuple[float, float, float]:
     return x, y, world.config.robot.radius
 
 
+ROLLING_BALL = 1.0
+"""Fastest ball (m/s) approachBall's scenario starts with: in the game it takes over loose balls
+that still roll (after a kick, a bounce, a lost dribble)."""
+
+
 def approach_ball(world: World) -> None:
-    """A still ball in view, 0.8 to 4 m ahead of the learner."""
+    """A ball in view, from just clear of the fingers to the camera's range.
+
+    As the game hands it over: the ball may still roll (up to ``ROLLING_BALL``) and the
+    learner may still be driving (``ARRIVAL_SPEED``).
+    """
     s = world.config.sensor
     for _ in range(_MAX_TRIES):
         bx, by = _ball_spot(world, (-4.5, 4.5))
-        x, y, theta = _free_pose(world, (-4.5, 4.5), [(bx, by, 0.8)])
-        if (in_view(x, y, theta, bx, by, s.ball_fov * 0.8, min(4.0, s.ball_range))):
-            world.place_robot(world.learner, x, y, theta)
-            world.place_ball(bx, by)
+        x, y, theta = _free_pose(world, (-4.5, 4.5), [(bx, by, 0.1)])
+        if in_view(x, y, theta, bx, by, s.ball_fov * 0.9, s.ball_range):
+            world.place_robot(world.learner, x, y, theta, _uniform(world, *ARRIVAL_SPEED))
+            speed, direction = _uniform(world, 0.0, ROLLING_BALL), _uniform(world, -math.pi,
+                                                                              math.pi)
+            world.place_ball(bx, by, speed * math.cos(direction), speed * math.sin(direction))
             return
     raise RuntimeError('approachBall: no placement with the ball in view')
 
@@ -116,21 +139,31 @@ def turn_ball(world: World) -> None:
 def dribble_ball(world: World) -> None:
     """Ball between the fingers, 3.5 to 6.5 m from the goal, facing it within 30 degrees.
 
-    The target is shooting distance (3 m) of the goal.
+    The target is shooting distance (3 m) of the goal; the robot may still be under way.
     """
     def heading(x: float, y: float) -> float:
         return _goal_angle(world, x, y) + _uniform(world, -math.pi / 6, math.pi / 6)
-    _ball_with_learner(world, (-2.0, 1.0), heading)
+    _ball_with_learner(world, (-2.0, 1.0), heading, ARRIVAL_SPEED)
+
+
+SHOT_DISTANCE = (1.5, 4.0)
+"""Distances from the goal's centre (m) of shootGoal's scenario: where shooting is an option."""
 
 
 def shoot_goal(world: World) -> None:
-    """Ball between the fingers 1.5 to 3 m in front of the goal, a static goalkeeper in it."""
+    """Ball between the fingers 1.5 to 4 m in front of the goal, a static goalkeeper in it.
+
+    Facing the goal within 45 degrees, at rest (a shot from the robot under way lost the ball
+    at the first braking for the hand-coded shot and the learned alike).
+    """
     keeper = _place_goalkeeper(world)
     f = world.config.field
     for _ in range(_MAX_TRIES):
-        dist, bearing = _uniform(world, 1.5, 3.0), _uniform(world, -0.6, 0.6)
+        dist, bearing = _uniform(world, *SHOT_DISTANCE), _uniform(world, -0.8, 0.8)
         x, y = f.half_length - dist * math.cos(bearing), -dist * math.sin(bearing)
-        if math.hypot(x - keeper[0], y - keeper[1]) > 2 * keeper[2] + 0.3:
+        room = world.config.robot.radius + 0.1
+        if (abs(y) < f.half_width - room
+                and math.hypot(x - keeper[0], y - keeper[1]) > 2 * keeper[2] + 0.3):
             theta = _goal_angle(world, x, y) + _uniform(world, -math.pi / 4, math.pi / 4)
             world.place_robot(world.learner, x, y, theta)
             world.place_ball(*world.ball_in_front(world.learner))

@@ -211,13 +211,18 @@ class World:
 
     # --- placing (scenarios) ----------------------------------------------------------------
 
-    def place_robot(self, robot: Robot, x: float, y: float, theta: float) -> None:
-        """Put a robot at a pose, at rest, kicker charged."""
+    def place_robot(self, robot: Robot, x: float, y: float, theta: float,
+                    v: float = 0.0) -> None:
+        """Put a robot at a pose, kicker charged: at rest, or already driving ``v`` m/s ahead.
+
+        A robot under way is how a scenario starts where another skill hands over.
+        """
         robot.body.position = (x, y)
         robot.body.angle = theta
-        robot.body.velocity = (0.0, 0.0)
+        robot.body.velocity = (v * math.cos(theta), v * math.sin(theta))
         robot.body.angular_velocity = 0.0
-        robot.v = robot.omega = robot.v_cmd = robot.measured_v = robot.measured_omega = 0.0
+        robot.omega = robot.measured_omega = 0.0
+        robot.v = robot.v_cmd = robot.measured_v = v
         robot.stalled = False
         robot.kick_ready_at = self.time
         robot.last_model = None

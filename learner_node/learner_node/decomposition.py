@@ -1,0 +1,152 @@
+"""How good the learned skills are, apart from the selector: the skills experiment's measures.
+
+Two measures, each for learned (greedy, frozen) and hand-coded skills:
+
+- in each skill's own scenario: success rate, cycles to success and the speed driven;
+- in the static-goalkeeper game under the hand-coded player's choice of skill, made when the
+  running skill ends (as the SMDP selector chooses): the return per episode, with every skill
+  hand-coded, every skill learned, or one learned skill swapped in among hand-coded ones.
+
+With the choice fixed, a gap between learned and hand-coded returns is the skills' alone: it
+is what even a perfect selector could not make up.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from learner_node.hierarchy import (
+    Command,
+    HierarchicalAgent,
+    SkillRunner,
+    cycle_reward,
+    freeze,
+)
+from learner_node.skills import SKILL_NAMES, STEP_REWARD
+from learner_node.trainer import execute_skill, pretrain
+from sim_node.config import NORMAL_KICKER, KickerConfig, WorldConfig
+from sim_node.handcoded import select_skill
+from sim_node.scenarios import reset
+from sim_node.world import World
+from worldmodel_node.features import Features
+from worldmodel_node.model import EpisodeEnd
+from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
+
+
+@dataclass(frozen=True)
+class ScenarioStats:
+    """A skill's executions in its own scenario."""
+
+    success_rate: float
+    """Share of the judged executions (not cut short by the episode) that succeeded."""
+    cycles_to_success: float
+    """Mean actions of the successful executions (nan when none succeeded)."""
+    speed: float
+    """Mean translational speed over every judged execution, m/s."""
+    executions: int
+    """Executions judged."""
+
+
+def scenario_stats(world: World, agent: HierarchicalAgent, name: str, executions: int,
+                   handcoded: bool = False) -> ScenarioStats:
+    """``executions`` runs of a skill in its scenario, learned (greedy, no learning) or not."""
+    runs = [execute_skill(world, agent, name, handcoded) for _ in range(executions)]
+    judged = [r for r in runs if r.outcome != 'cut']
+    won = [r for r in judged if r.outcome == 'success']
+    return ScenarioStats(
+        success_rate=len(won) / len(judged) if judged else 0.0,
+        cycles_to_success=float(np.mean([r.cycles for r in won])) if won else float('nan'),
+        speed=float(np.mean([r.speed for r in judged])) if judged else 0.0,
+        executions=len(judged))
+
+
+class _ChosenSkill:
+    """One execution under the hand-coded choice: the learned skill acts, or the hand-coded."""
+
+    def __init__(self, runner: SkillRunner, learned: bool, agent: HierarchicalAgent) -> None:
+        self.runner, self.learned, self.robot = runner, learned, agent.config.robot
+        self._kick = False
+
+    def start(self, f: Features) -> Command:
+        if self.learned:
+            return self.runner.start(f)
+        self.runner.reset_progress(f)
+        return self._handcoded(f)
+
+    def _handcoded(self, f: Features) -> Command:
+        command = self.runner.skill.handcoded(f, self.robot)
+        self._kick = command[2]
+        return command
+
+    def step(self, f: Features) -> Command | None:
+        """The next command, or None when the execution ended (judged by the skill's terms)."""
+        if self.learned:
+            return self.runner.step(f)[0]
+        if self.runner.judge(f, self._kick) != 'running':
+            return None
+        return self._handcoded(f)
+
+
+def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Collection[str],
+                             episodes: int, scenario: str = 'goalkeeper') -> np.ndarray:
+    """Returns per episode with the hand-coded choice and the ``learned`` skills swapped in.
+
+    The agent's skills should be frozen (``freeze``). Rewards are -1 a cycle (the paper's,
+    in which the skills' gap was first measured: not the selector's smaller step, which would
+    shrink every gap) and +-100 a goal.
+    """
+    returns = []
+    for _ in range(episodes):
+        processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
+        model = reset(world, scenario, world.done or EpisodeEnd.NONE)
+        score, total, running = (model.goals_for, model.goals_against), 0.0, None
+        while True:
+            state = processor.process(model, model.stamp)
+            if isinstance(state, Rejected):
+                raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+            f = state.features
+            command = running.step(f) if running is not None else None
+            if command is None:
+                name = select_skill(f)
+                running = _ChosenSkill(agent.skills[name], name in learned, agent)
+                command = running.start(f)
+            if world.done is not None:
+                break
+            model = world.step(*command)
+            now = (model.goals_for, model.goals_against)
+            total += cycle_reward(score, now, STEP_REWARD)
+            score = now
+        if running is not None:
+            running.runner.abandon()
+        returns.append(total)
+    return np.array(returns)
+
+
+def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
+            kicker: KickerConfig = NORMAL_KICKER) -> dict:
+    """Every measure of the skills experiment for one seed, as plain numbers.
+
+    Skills are pre-trained alone (world ``seed``), then frozen; scenarios are played in a world
+    of seed ``seed + 1000`` and the game in one of ``seed + 2000``, so learned and hand-coded
+    skills meet the same situations.
+    """
+    agent = HierarchicalAgent(seed=seed)
+    config = WorldConfig(kicker=kicker)
+    pretrain(agent, World(config, seed=seed), list(SKILL_NAMES), pretrain_executions,
+             show=False)
+    freeze(agent)
+    scenarios = {}
+    for name in SKILL_NAMES:
+        scenarios[name] = {
+            who: asdict(scenario_stats(World(config, seed=seed + 1000), agent, name, executions,
+                                       handcoded=who == 'handcoded'))
+            for who in ('learned', 'handcoded')}
+    variants = {'all_handcoded': (), 'all_learned': SKILL_NAMES,
+                **{f'only_{name}': (name,) for name in SKILL_NAMES}}
+    game = {variant: float(handcoded_choice_returns(World(config, seed=seed + 2000), agent,
+                                                     learned, episodes).mean())
+            for variant, learned in variants.items()}
+    return {'seed': seed, 'scenarios': scenarios, 'game': game}

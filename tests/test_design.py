@@ -1,0 +1,154 @@
+"""The learner's design as the paper asks for it.
+
+Each skill's terminal states from its natural goal, features that generalise, a time limit
+learned as a truncation, own goals that never pay.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_learners import ScriptedRng, at, tabular, tile
+
+from learner_node.driver import DriverCommand
+from learner_node.hierarchy import (
+    SELECTION_STEP_REWARD,
+    SELECTOR_DIMS,
+    SELECTOR_GROUPS,
+    HierarchicalAgent,
+    cycle_reward,
+)
+from learner_node.linear import LearningParams, SmdpQLambda
+from learner_node.skills import SKILLS, Progress
+from learner_node.tilecoding import TileCoder, TileGroups
+from learner_node.trainer import HeadlessGame
+from sim_node.config import CYCLE_DT
+from sim_node.handcoded import select_skill
+from sim_node.scenarios import SCENARIOS
+from sim_node.world import World
+from worldmodel_node.features import Features
+from worldmodel_node.processing import WorldStateData
+
+
+def game_situations(episodes: int = 6, seed: int = 2) -> list[Features]:
+    """Features of every cycle of a few goalkeeper games played by a fresh learner."""
+    seen: list[Features] = []
+    game = HeadlessGame(World(seed=seed), HierarchicalAgent(seed=seed), 'goalkeeper')
+    on_state = game.driver.on_state
+
+    def record(state: WorldStateData) -> DriverCommand:
+        seen.append(state.features)
+        return on_state(state)
+
+    game.driver.on_state = record
+    game.play(episodes)
+    return seen
+
+
+def test_no_skill_applies_inside_its_own_success_state() -> None:
+    situations = game_situations()
+    assert sum(f.ball_in_fingers for f in situations) > 20  # the ball was held now and then
+    for f in situations:
+        for skill in SKILLS.values():
+            if skill.applicable(f):
+                fresh = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
+                                 start=(f.x, f.y))
+                assert not skill.success(f, fresh), (skill.name, f)
+
+
+def test_a_slow_shot_that_scores_late_is_a_success() -> None:
+    """A shot rolling for 3 s before it crosses the line still counts (no fixed window)."""
+    shoot = SKILLS['shootGoal']
+    p = Progress(kicked=True, since_release=30)
+    rolling = Features(ball_visible=True, ball_dist=2.0, ball_vx=1.0, goals_for=0)
+    assert not shoot.failure(rolling, p) and not shoot.success(rolling, p)
+    assert shoot.success(Features(goals_for=1), p)
+    stopped = Features(ball_visible=True, ball_dist=2.0, ball_vx=0.05)
+    assert shoot.failure(stopped, p)
+    assert shoot.failure(Features(ball_in_fingers=False), Progress(kicked=False))
+
+
+def test_a_clearance_into_the_own_goal_never_succeeds() -> None:
+    away = SKILLS['shootAway']
+    p = Progress(kicked=True, since_release=10)
+    # Far from the own goal but rolling back towards it (-x): not yet out of danger.
+    back = Features(ball_visible=True, ball_dist=1.0, ball_angle=math.pi, own_goal_dist=5.0,
+                    own_goal_angle=0.0, ball_vx=-2.0)
+    assert not away.success(back, p)
+    assert away.failure(Features(goals_against=1), p) and not away.success(
+        Features(goals_against=1), p)
+    cleared = Features(ball_visible=True, ball_dist=2.0, ball_angle=0.0, own_goal_dist=2.0,
+                       own_goal_angle=math.pi, ball_vx=1.5)
+    assert away.success(cleared, p)
+    # It applies only near the own goal: in midfield a clearance is no option.
+    assert not away.applicable(Features(ball_in_fingers=True, own_goal_dist=4.5))
+    assert away.applicable(Features(ball_in_fingers=True, own_goal_dist=1.5))
+
+
+def test_the_hand_coded_choice_always_has_an_applicable_skill_with_the_ball() -> None:
+    """With the ball held some skill applies wherever the robot stands and looks."""
+    for x in np.linspace(-4.4, 4.4, 9):
+        for heading in np.linspace(-math.pi, math.pi, 13):
+            goal_dist = math.hypot(4.5 - x, 0.0)
+            f = Features(ball_in_fingers=True, ball_visible=True, goal_dist=goal_dist,
+                         goal_angle=heading, goal_left_angle=heading + 0.2,
+                         goal_right_angle=heading - 0.2, own_goal_dist=9.0 - goal_dist,
+                         own_goal_angle=heading + math.pi)
+            assert any(s.applicable(f) for s in SKILLS.values()), (x, heading)
+            assert select_skill(f) in SKILLS
+
+
+def test_the_selector_generalises_over_one_object_when_another_moves() -> None:
+    coder = TileGroups(SELECTOR_DIMS, SELECTOR_GROUPS, 8, 2**15)
+    assert coder.tilings == 8 * len(SELECTOR_GROUPS)
+    names = [d.name for d in SELECTOR_DIMS]
+    base = np.array([1.0, 0.2, 3.0, 0.5, 5.0, -0.3, 1.0, 1.0])
+    moved = base.copy()
+    moved[names.index('opp_dist')], moved[names.index('opp_angle')] = 8.0, -2.5
+    shared = len(set(coder.indices(base)) & set(coder.indices(moved)))
+    assert shared == 8 * (len(SELECTOR_GROUPS) - 1)  # all but the opponent's own tiles
+    joint = TileCoder(SELECTOR_DIMS, 8, 2**15)
+    assert not set(joint.indices(base)) & set(joint.indices(moved))
+    with pytest.raises(ValueError, match='unknown'):
+        TileGroups(SELECTOR_DIMS, [('ball_dist', 'no_such_feature')])
+
+
+def test_the_hash_collides_near_the_ideal_rate() -> None:
+    """Distinct tiles hashed into a table collide about as often as random placement."""
+    coder = TileGroups(SELECTOR_DIMS, SELECTOR_GROUPS, 8, 2**12)
+    coder.track_collisions()
+    rng = np.random.default_rng(3)
+    low = np.array([d.low for d in SELECTOR_DIMS])
+    high = np.array([d.high for d in SELECTOR_DIMS])
+    for state in rng.uniform(low, high, (400, len(SELECTOR_DIMS))):
+        coder.indices(state)
+    n, m = coder.tiles_seen(), coder.size
+    ideal = 1.0 - m * (1.0 - (1.0 - 1.0 / m) ** n) / n
+    assert 0.3 < ideal < 0.8
+    assert coder.collision_rate() < 1.1 * ideal
+
+
+def test_a_time_limit_is_learned_as_a_truncation_by_hand() -> None:
+    coder = tabular(2)
+    q = SmdpQLambda(coder, 2, LearningParams(alpha=0.5, gamma=0.9, lam=0.8, epsilon=0.0),
+                    ScriptedRng([0.9], []))
+    q.weights[:, tile(coder, 0)] = (1.0, 0.0)
+    q.weights[:, tile(coder, 1)] = (4.0, 2.0)
+    assert q.begin(at(0)) == 0
+    # Cut after 2 cycles with -2: delta = -2 - 1 + 0.9^2 * 4 = 0.24; w = 1 + 0.5 * 0.24.
+    q.truncate(-2.0, 2, at(1))
+    assert q.weights[0, tile(coder, 0)] == pytest.approx(1.12)
+    assert not q.active and q.traces.keys.size == 0
+
+
+def test_an_own_goal_never_pays_more_than_playing_on() -> None:
+    longest = max(s.timeout for s in SCENARIOS.values() if s.name in {'goalkeeper',
+                                                                       'handcoded'})
+    cycles = round(longest / CYCLE_DT)
+    play_on = cycles * cycle_reward((0, 0), (0, 0))
+    assert cycle_reward((0, 0), (0, 0)) == SELECTION_STEP_REWARD
+    concede_at_once = cycle_reward((0, 0), (0, 1))
+    assert concede_at_once < play_on
+    assert cycle_reward((0, 0), (1, 0)) + cycles * SELECTION_STEP_REWARD > play_on
