@@ -23,7 +23,7 @@ setup(
             'learner_node = learner_node.node:main',
             'train = learner_node.trainer:main',
             'bench = learner_node.bench:main',
-            'experiment = learner_node.experiments:main',
+            'experiment = learner_node.experiments.cli:main',
         ],
     },
 )

@@ -1,0 +1,257 @@
+"""The paper's claims as tested statements: each experiment's summary, and diagnostics.
+
+Every claim carries its numbers (mean and 95 % t interval over seeds), the one-sided test used
+and whether it holds, and the paper's numbers; descriptive ones carry no test.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable
+
+import numpy as np
+
+from learner_node.experiments.results import Results, seed_curves
+from learner_node.experiments.settings import Setting
+from learner_node.skills import SKILL_NAMES
+from learner_node.stats import (
+    TestResult,
+    band,
+    greater_paired,
+    greater_welch,
+    mean_interval,
+    smoothed,
+)
+from sim_node.config import CYCLE_DT
+
+SMOOTHING = 100
+"""Episodes in the moving mean of the plots (the paper's)."""
+WINDOW = 100
+"""Episodes at the start and at the end compared by the claims of fig1 and fig3."""
+LONG_WINDOW = 1000
+"""The same for the 6000 episodes of fig2, and table1's final episodes."""
+OFFENSIVE_SKILLS = ('dribbleBall', 'shootGoal', 'shootAway', 'turnBall')
+"""The skills of Table 1."""
+
+
+def _variants(results: Results) -> list[str]:
+    return sorted({v for v, _ in results})
+
+
+def _first_last(curves: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed, the mean of the first and of the last ``window`` episodes."""
+    return curves[:, :window].mean(axis=1), curves[:, -window:].mean(axis=1)
+
+
+def _claim(text: str, numbers: dict, test: TestResult | None, **extra: object) -> dict:
+    """A claim of the summary; ``holds`` is the test's verdict (None: descriptive)."""
+    return {'claim': text, 'numbers': numbers, 'test': None if test is None else test.as_dict(),
+            'holds': None if test is None else test.holds, **extra}
+
+
+def _intervals(values: dict[str, np.ndarray]) -> dict:
+    """Each key's mean and 95 % interval over seeds (all null when no seed has a value)."""
+    empty = {'mean': None, 'low': None, 'high': None, 'n': 0}
+    return {k: mean_interval(v).as_dict() if len(v) else empty for k, v in values.items()}
+
+
+def summarise_fig1(results: Results) -> dict:
+    """The claims of figure 1 with their numbers and tests."""
+    both = seed_curves(results, 'skills_and_selection')
+    selection = seed_curves(results, 'selection_only')
+    window = min(WINDOW, both.shape[1] // 2)
+    first, last = {}, {}
+    for variant, curves in (('skills_and_selection', both), ('selection_only', selection)):
+        first[variant], last[variant] = _first_last(curves, window)
+    claims = [_claim(
+        f'learning inside the skills gives a higher mean return than selection-only learning '
+        f'over the last {window} episodes', _intervals(last),
+        greater_welch(last['skills_and_selection'], last['selection_only']),
+        paper='learning inside the skills is noticeably better')]
+    for variant, last_values in last.items():
+        claims.append(_claim(
+            f'{variant} beats its own first {window} episodes',
+            {'first': mean_interval(first[variant]).as_dict(),
+             'last': mean_interval(last_values).as_dict()},
+            greater_paired(last_values, first[variant])))
+    claims.append(_claim(
+        'where the learners stand against the hand-coded baseline (descriptive)',
+        {'handcoded_mean_return': handcoded_baseline(results)[1],
+         **_intervals(last)}, None))
+    return {'claims': claims}
+
+
+def _crossing(above: np.ndarray, below: np.ndarray) -> int | None:
+    """The first episode from which the smoothed mean of ``above`` stays over ``below``'s."""
+    over = band(smoothed(above, SMOOTHING))[0] > band(smoothed(below, SMOOTHING))[0]
+    if not over[-1]:
+        return None
+    under = np.flatnonzero(~over)
+    return int(under[-1] + 2) if under.size else 1
+
+
+def summarise_fig2(results: Results) -> dict:
+    """Figure 2: the normal kicker trails the strong one early and overtakes it late."""
+    normal, strong = seed_curves(results, 'normal_kicker'), seed_curves(results, 'strong_kicker')
+    window = min(LONG_WINDOW, normal.shape[1] // 2)
+    (normal_first, normal_last), (strong_first, strong_last) = (
+        _first_last(normal, window), _first_last(strong, window))
+    return {'claims': [
+        _claim(f'the normal kicker trails the strong one over the first {window} episodes',
+               _intervals({'normal_kicker': normal_first, 'strong_kicker': strong_first}),
+               greater_welch(strong_first, normal_first),
+               paper='the normal kicker first trails'),
+        _claim(f'the normal kicker overtakes the strong one over the last {window} episodes',
+               _intervals({'normal_kicker': normal_last, 'strong_kicker': strong_last}),
+               greater_welch(normal_last, strong_last),
+               paper='then overtakes (over about 6000 episodes)'),
+        _claim('where the curves cross and stand against the hand-coded baseline (descriptive)',
+               {'normal_stays_above_strong_from_episode': _crossing(normal, strong),
+                'handcoded_mean_return': handcoded_baseline(results)[1]}, None),
+    ]}
+
+
+PAPER_TABLE1 = {'normal_kicker': {'dribbleBall': 48.9, 'shootGoal': 37.0},
+                'strong_kicker': {'dribbleBall': 30.3, 'shootGoal': 57.6}}
+"""Table 1 of the paper: per cent of the choices while owning the ball."""
+
+
+def owning_shares(results: Results, variant: str, window: int) -> dict[str, np.ndarray]:
+    """Per seed, the per cent of the owning-the-ball choices of each offensive skill.
+
+    Over the last ``window`` episodes; the choices of every skill count in the whole.
+    """
+    owned = {name: seed_curves(results, variant, f'own_{name}')[:, -window:].sum(axis=1)
+             for name in SKILL_NAMES}
+    total = np.maximum(1.0, sum(owned.values()))
+    return {name: 100.0 * owned[name] / total for name in OFFENSIVE_SKILLS}
+
+
+def summarise_table1(results: Results) -> dict:
+    """Table 1: the normal kicker dribbles more and shoots at the goal less than the strong."""
+    window = min(LONG_WINDOW, seed_curves(results, 'normal_kicker').shape[1] // 2)
+    shares = {k: owning_shares(results, k, window) for k in ('normal_kicker', 'strong_kicker')}
+    normal, strong = shares['normal_kicker'], shares['strong_kicker']
+    table = {k: _intervals(v) for k, v in shares.items()}
+    return {'window': window, 'table_percent': table, 'paper_percent': PAPER_TABLE1, 'claims': [
+        _claim(f'the normal kicker chooses dribbleBall more than the strong kicker while owning '
+               f'the ball (last {window} episodes)',
+               {k: table[k]['dribbleBall'] for k in table},
+               greater_welch(normal['dribbleBall'], strong['dribbleBall']),
+               paper={k: PAPER_TABLE1[k]['dribbleBall'] for k in PAPER_TABLE1}),
+        _claim(f'the normal kicker chooses shootGoal less than the strong kicker while owning '
+               f'the ball (last {window} episodes)',
+               {k: table[k]['shootGoal'] for k in table},
+               greater_welch(strong['shootGoal'], normal['shootGoal']),
+               paper={k: PAPER_TABLE1[k]['shootGoal'] for k in PAPER_TABLE1}),
+    ]}
+
+
+def shoot_goal_curves(results: Results, variant: str) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed and episode: shootGoal's return summed over its ended executions; how many."""
+    ended = (seed_curves(results, variant, 'success_shootGoal')
+             + seed_curves(results, variant, 'failure_shootGoal'))
+    return seed_curves(results, variant, 'skill_return_shootGoal'), ended
+
+
+FIG3_VARIANTS = ('skills_and_selection', 'skills_only_random_selection', 'selection_only')
+
+
+def summarise_fig3(results: Results) -> dict:
+    """Figure 3: the return of shootGoal is highest with both levels learning."""
+    window = min(WINDOW, seed_curves(results, FIG3_VARIANTS[0]).shape[1] // 2)
+    last, executions = {}, {}
+    for variant in FIG3_VARIANTS:
+        returns, ended = shoot_goal_curves(results, variant)
+        sums, counts = returns[:, -window:].sum(axis=1), ended[:, -window:].sum(axis=1)
+        last[variant] = sums[counts > 0] / counts[counts > 0]
+        executions[variant] = counts / window
+    claims = [_claim(
+        f'both levels learning gives shootGoal a higher return per execution than {other} '
+        f'(last {window} episodes)',
+        _intervals({'skills_and_selection': last['skills_and_selection'],
+                    other: last[other]}),
+        greater_welch(last['skills_and_selection'], last[other]),
+        paper='both levels about +50, the others -25 or less')
+        for other in FIG3_VARIANTS[1:]]
+    claims.append(_claim('shootGoal executions that ended, per episode (descriptive)',
+                         _intervals(executions), None))
+    return {'claims': claims}
+
+
+PAPER_GOALS = {'learner': 0.75, 'handcoded_third_speed': 0.94, 'handcoded_full_speed': 1.37}
+"""Goals per minute in the paper (the learner on the real robot; whether it still explored
+there the paper does not say, so it stands beside both of ours)."""
+
+
+def summarise_goals(results: Results) -> dict:
+    """Goals per minute of game time of each player, with confidence intervals.
+
+    The claims are the paper's ordering: the hand-coded player scores more at full speed than
+    at 1/3 speed, and at 1/3 speed more than the learner (while learning, and greedy after).
+    """
+    per_minute: dict[str, list[float]] = {}
+    for (variant, _), t in sorted(results.items()):
+        minutes = t['steps'].sum() * CYCLE_DT / 60.0
+        per_minute.setdefault(variant, []).append(float(t['goals_for'].sum() / minutes))
+    rates = {k: np.array(v) for k, v in per_minute.items()}
+    numbers = _intervals(rates)
+    claims = [_claim('goals per minute of game time against the static goalkeeper '
+                     '(descriptive)', numbers, None, paper=PAPER_GOALS),
+              _claim("mean return per episode of each player (descriptive; fig1's measure)",
+                     _intervals({v: seed_curves(results, v).mean(axis=1) for v in rates}), None)]
+    for better, worse in (('handcoded_full_speed', 'handcoded_third_speed'),
+                          ('handcoded_third_speed', 'learner'),
+                          ('handcoded_third_speed', 'learner_greedy')):
+        claims.append(_claim(
+            f'{better} scores more goals per minute than {worse}',
+            {better: numbers[better], worse: numbers[worse]},
+            greater_welch(rates[better], rates[worse]),
+            paper={k: PAPER_GOALS.get(k) for k in (better, worse)}))
+    return {'claims': claims}
+
+
+def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> dict:
+    """How each learner's skills fare in the game over its last ``window`` episodes.
+
+    Per skill: executions started per episode and the share of those that ended which
+    succeeded; per variant: the share of episodes ending in a goal for and against, and which
+    skill had last kicked the ball from the fingers when each kind of goal fell.
+    """
+    out = {}
+    for variant in _variants(results):
+        if settings[variant].agent is None:
+            continue
+
+        def last(column: str, variant: str = variant) -> np.ndarray:
+            return seed_curves(results, variant, column)[:, -window:]
+
+        reasons = last('reason').ravel()
+        skills = {}
+        for name in SKILL_NAMES:
+            ok, bad = last(f'success_{name}').sum(), last(f'failure_{name}').sum()
+            skills[name] = {'executions_per_episode': round(float(last(f'use_{name}').mean()), 3),
+                            'success_share': round(float(ok / (ok + bad)), 3)
+                            if ok + bad else None}
+        out[variant] = {'episodes_goal_for': round(float(np.mean(reasons == 'GOAL_FOR')), 3),
+                        'episodes_goal_against': round(float(np.mean(
+                            reasons == 'GOAL_AGAINST')), 3),
+                        'skills': skills}
+        if all('last_kick' in t for (v, _), t in results.items() if v == variant):
+            kicks = last('last_kick').ravel()
+            for reason in ('GOAL_FOR', 'GOAL_AGAINST'):
+                by = Counter(kicks[reasons == reason])
+                total = max(1, sum(by.values()))
+                out[variant][f'{reason.lower()}_by_last_kick'] = {
+                    k or 'no kick': round(n / total, 3) for k, n in by.most_common()}
+    return out
+
+
+SUMMARIES: dict[str, Callable[[Results], dict]] = {
+    'fig1': summarise_fig1, 'fig2': summarise_fig2, 'table1': summarise_table1,
+    'fig3': summarise_fig3, 'goals': summarise_goals}
+
+
+def handcoded_baseline(results: Results) -> tuple[str, float]:
+    """The hand-coded player's label and mean return over its seeds and episodes (a baseline)."""
+    return 'handcoded', float(np.mean(seed_curves(results, 'handcoded')))

@@ -1,0 +1,57 @@
+"""An experiment's episodes as tables: one array per CSV column, read back from the tasks' CSVs."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from learner_node.experiments.settings import VARIANTS
+from learner_node.trainer import CSV_FIELDS
+
+Table = dict[str, np.ndarray]
+"""One task's episodes: a column of ``CSV_FIELDS`` each."""
+Results = dict[tuple[str, int], Table]
+"""An experiment's episodes by (variant, seed)."""
+
+
+TEXT_FIELDS = ('reason', 'last_kick')
+OPTIONAL_FIELDS = ('last_kick',)
+"""Columns that CSVs of the previous version lack; their summaries leave out what needs them."""
+KNOWN_HEADERS = (CSV_FIELDS, tuple(f for f in CSV_FIELDS if f not in OPTIONAL_FIELDS))
+
+
+def _table(rows: Sequence[Sequence], header: Sequence[str] = CSV_FIELDS) -> Table:
+    """A task's rows (as written or as read back from its CSV) as one array per column."""
+    columns = list(zip(*rows, strict=True)) if rows else [()] * len(header)
+    return {name: np.array(column, dtype=str if name in TEXT_FIELDS else float)
+            for name, column in zip(header, columns, strict=True)}
+
+
+def task_file(variant: str, seed: int) -> str:
+    """The CSV file name of a task's episodes."""
+    return f'{variant}_seed{seed}.csv'
+
+
+def read_results(directory: Path, experiment: str, seeds: int) -> Results:
+    """The episodes of an experiment's tasks from their CSVs; ValueError naming a bad file."""
+    results: Results = {}
+    for variant in VARIANTS[experiment]:
+        for seed in range(seeds):
+            path = directory / task_file(variant, seed)
+            with path.open(newline='') as f:
+                rows = list(csv.reader(f))
+            if not rows or tuple(rows[0]) not in KNOWN_HEADERS:
+                raise ValueError(f'{path}: not an episode CSV of this version (header differs)')
+            try:
+                results[(variant, seed)] = _table(rows[1:], rows[0])
+            except ValueError as error:
+                raise ValueError(f'{path}: {error}') from None
+    return results
+
+
+def seed_curves(results: Results, variant: str, column: str = 'return') -> np.ndarray:
+    """One row per seed of a variant: ``column`` per episode."""
+    return np.array([t[column] for (v, _), t in sorted(results.items()) if v == variant])

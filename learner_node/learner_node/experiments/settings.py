@@ -1,0 +1,147 @@
+"""What each experiment plays: its variants' settings, and playing one (variant, seed) task.
+
+A task plays from its own seeds (pre-training world ``seed``, game world ``seed + 1000``, agent
+``seed``), so a run is reproducible whatever runs it and however many workers there are.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, replace
+
+from learner_node.driver import EpisodeSummary
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward
+from learner_node.skills import SKILL_NAMES
+from learner_node.trainer import pretrain, train
+from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
+from sim_node.handcoded import HandCodedPlayer
+from sim_node.scenarios import reset
+from sim_node.world import World
+from worldmodel_node.model import EpisodeEnd
+
+GAME_SEED_OFFSET = 1000
+"""The game world of seed k is seeded k + 1000, apart from the pre-training world k."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """One variant of one experiment with one seed."""
+
+    experiment: str
+    variant: str
+    seed: int
+    episodes: int
+    pretrain: int
+
+
+@dataclass(frozen=True)
+class Setting:
+    """Who plays one variant, in which scenario, with which kicker in the game and before it."""
+
+    scenario: str
+    agent: AgentConfig | None = None
+    """The learner's configuration; None: the hand-coded player drives the learner's robot."""
+    speed: float = 1.0
+    """The hand-coded player's speed relative to the robot's limits (no learner)."""
+    kicker: KickerConfig = NORMAL_KICKER
+    """The learner's kicker in the game."""
+    pretrain_kicker: KickerConfig = NORMAL_KICKER
+    """The learner's kicker while its skills are pre-trained alone."""
+    greedy_after: bool = False
+    """After the task's episodes of learning, play as many again greedily (no exploration, no
+    learning, at either level) and report only those."""
+
+
+def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
+    """One episode of the hand-coded player driving the learner robot at ``speed`` x its limits.
+
+    The return is counted as the learner's selection level counts it (-1 a cycle, +-100 a goal).
+    """
+    robot = world.config.robot
+    player = HandCodedPlayer(world.config.field, replace(
+        robot, max_v=robot.max_v * speed, max_omega=robot.max_omega * speed))
+    model = reset(world, scenario, world.done or EpisodeEnd.NONE)
+    start = score = (model.goals_for, model.goals_against)
+    episode_return, steps, use, last_kick = 0.0, 0, Counter(), ''
+    while world.done is None:
+        command = player(model)
+        if command[2] and model.ball_in_fingers:
+            last_kick = player.skill
+        model = world.step(*command)
+        use[player.skill] += 1
+        steps += 1
+        now = (model.goals_for, model.goals_against)
+        episode_return += cycle_reward(score, now)
+        score = now
+    return EpisodeSummary(0, episode_return, steps, world.done.name, score[0] - start[0],
+                          score[1] - start[1], use, last_kick=last_kick)
+
+
+def pretrained(task: Task, config: AgentConfig,
+               kicker: KickerConfig = NORMAL_KICKER) -> HierarchicalAgent:
+    """An agent whose skills were pre-trained alone (with ``kicker``), then switched to ``config``.
+
+    Pre-training always learns, whatever ``config.learn_skills`` says for the game after it.
+    """
+    agent = HierarchicalAgent(replace(config, learn_skills=True), seed=task.seed)
+    pretrain(agent, World(WorldConfig(kicker=kicker), seed=task.seed), list(SKILL_NAMES),
+             task.pretrain, show=False)
+    agent.config.learn_skills = config.learn_skills
+    agent.apply_switches()
+    return agent
+
+
+def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
+    """The episodes of one task: the learner (pre-trained first) or the hand-coded player."""
+    world = World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET)
+    if setting.agent is None:
+        return [replace(handcoded_episode(world, setting.scenario, setting.speed), episode=i + 1)
+                for i in range(task.episodes)]
+    agent = pretrained(task, setting.agent, setting.pretrain_kicker)
+    episodes = train(agent, world, setting.scenario, task.episodes)
+    if not setting.greedy_after:
+        return episodes
+    freeze(agent)
+    return train(agent, world, setting.scenario, task.episodes)
+
+
+def freeze(agent: HierarchicalAgent) -> None:
+    """Make an agent act greedily at both levels and learn nothing (to evaluate its policy)."""
+    agent.config.learn_skills = agent.config.learn_selection = False
+    agent.config.random_selection = False
+    for learner in (agent.selector, *(r.learner for r in agent.skills.values())):
+        learner.params = replace(learner.params, epsilon=0.0)
+    agent.apply_switches()
+
+
+VARIANTS: dict[str, dict[str, Setting]] = {
+    'fig1': {
+        'skills_and_selection': Setting('goalkeeper', AgentConfig()),
+        'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False)),
+        'handcoded': Setting('goalkeeper'),
+    },
+    'fig2': {
+        'normal_kicker': Setting('handcoded', AgentConfig(), kicker=NORMAL_KICKER,
+                                 pretrain_kicker=STRONG_KICKER),
+        'strong_kicker': Setting('handcoded', AgentConfig(), kicker=STRONG_KICKER,
+                                 pretrain_kicker=STRONG_KICKER),
+        'handcoded': Setting('handcoded'),
+    },
+    'fig3': {
+        'skills_and_selection': Setting('goalkeeper', AgentConfig()),
+        'skills_only_random_selection': Setting(
+            'goalkeeper', AgentConfig(learn_selection=False, random_selection=True)),
+        'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False)),
+    },
+    'goals': {
+        'learner': Setting('goalkeeper', AgentConfig()),
+        'learner_greedy': Setting('goalkeeper', AgentConfig(), greedy_after=True),
+        'handcoded_full_speed': Setting('goalkeeper'),
+        'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
+    },
+}
+"""The tasks of each experiment that plays games: variant name -> setting."""
+DERIVED = {'table1': 'fig2'}
+"""Experiments computed from another's episodes: name -> the experiment that plays them."""
+EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals')
+DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500}
