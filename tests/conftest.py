@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 from listeners import Listener, Watcher
 
-from soccer_bringup.cli.api.ament import apply_graph_defaults
 from soccer_bringup.processes import Child
+from soccer_ros2cli.api.ament import apply_graph_defaults
 
 ROOT = Path(__file__).resolve().parent.parent
 VENV_BIN = Path(sys.executable).parent

@@ -25,10 +25,10 @@ from learner_node.hierarchy import HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import pretrain
 from sim_node.world import World
-from soccer_bringup.bag.reader import BagReader
-from soccer_bringup.bag.render import main as render_bag
 from soccer_bringup.processes import Child
+from soccer_bringup.render_bag import main as render_bag
 from soccer_interfaces.msg import Command, WorldModel
+from soccer_rosbag2.reader import BagReader
 from worldmodel_node.topics import CLOCK_QOS, COMMAND, STREAM_QOS, WORLD_MODEL
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]

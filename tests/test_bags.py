@@ -18,12 +18,12 @@ from rosbags.rosbag2 import Reader as RosbagsReader
 
 from sim_node.scenarios import reset
 from sim_node.world import World
-from soccer_bringup.bag.metadata import parse_metadata
-from soccer_bringup.bag.reader import BagError, BagReader
-from soccer_bringup.bag.summary import format_info
-from soccer_bringup.bag.writer import BagWriter
-from soccer_bringup.cli.api.message import import_type
 from soccer_interfaces.msg import WorldModel
+from soccer_ros2cli.api.message import import_type
+from soccer_rosbag2.metadata import parse_metadata
+from soccer_rosbag2.reader import BagError, BagReader
+from soccer_rosbag2.summary import format_info
+from soccer_rosbag2.writer import BagWriter
 from worldmodel_node.model import EpisodeEnd
 from worldmodel_node.msgconv import world_model_to_msg
 from worldmodel_node.topics import STREAM_QOS

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from conftest import ROS2
 
-from soccer_bringup.cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
 from soccer_interfaces.msg import Command, LearnerStatus, Opponent, WorldModel
+from soccer_ros2cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
 
 
 def ros2(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
@@ -25,7 +25,7 @@ def test_pkg_executables_lists_the_nodes_from_the_ament_index() -> None:
                                               'sim_node render'}
     full = ros2('pkg', 'executables', '--full-path', 'soccer_bringup').stdout.split()
     assert all(Path(p).parent.name == 'soccer_bringup' and os.access(p, os.X_OK) for p in full)
-    assert {Path(p).name for p in full} >= {'demo'}
+    assert {Path(p).name for p in full} >= {'soccer', 'demo', 'bench', 'render_bag', 'bag_bench'}
 
 
 def test_pkg_list_and_prefix() -> None:

@@ -17,7 +17,6 @@ from conftest import ROOT, ROS2, wait_until
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 
-from soccer_bringup.cli.api.message import import_type
 from soccer_bringup.graph import (
     RECORDED_TOPICS,
     GraphOptions,
@@ -28,6 +27,7 @@ from soccer_bringup.graph import (
 )
 from soccer_bringup.launcher import exit_reason
 from soccer_bringup.processes import Child
+from soccer_ros2cli.api.message import import_type
 
 LAUNCH_FILE = ROOT / 'ros_ws' / 'src' / 'soccer_bringup' / 'launch' / 'soccer.launch.py'
 

@@ -55,8 +55,9 @@ def test_make_setup_from_nothing_then_nothing_to_do(fresh_clone: Path) -> None:
     exes = subprocess.run([str(venv / 'bin/ros2'), 'pkg', 'executables', 'sim_node'], cwd='/',
                           env=env, capture_output=True, text=True, timeout=60)
     assert 'sim_node sim_node' in exes.stdout.splitlines(), exes.stderr
-    code = ('import soccer_interfaces.msg as m, sim_node.node, soccer_bringup.cli.main, '
-            'worldmodel_node.msgconv, learner_node, robot_bridge; '
+    code = ('import soccer_interfaces.msg as m, sim_node.node, soccer_ros2cli.main, '
+            'soccer_rosbag2.command, soccer_bringup.launcher, worldmodel_node.msgconv, '
+            'learner_node, robot_bridge; '
             'print(m.WorldModel.__module__, sim_node.node.__file__)')
     imported = subprocess.run([str(venv / 'bin/python'), '-c', code], cwd='/', env=env,
                               capture_output=True, text=True, timeout=60)

@@ -36,8 +36,8 @@ STAMPS = VENV / '.soccer-setup'
 LOCK = ROOT / 'requirements.lock'
 REQUIREMENTS_IN = ROOT / 'requirements.in'
 WORKSPACE = ROOT / 'ros_ws'
-# Where colcon finds the project's packages (the ament_cmake ones and soccer_bringup live
-# in the workspace, the node packages at the repository root).
+# Where colcon finds the project's packages (soccer_interfaces, soccer_bringup, soccer_ros2cli
+# and soccer_rosbag2 live in the workspace, the node packages at the repository root).
 PACKAGE_PATHS = [
     WORKSPACE / 'src',
     ROOT / 'sim_node',
@@ -54,14 +54,14 @@ BUILD_INPUT_PATTERNS = [
 IMPORT_CHECK = (
     'import rclpy, rclpy.serialization, std_msgs.msg, geometry_msgs.msg, diagnostic_msgs.msg, '
     'rosgraph_msgs.msg, soccer_interfaces.msg, soccer_interfaces.srv, '
-    'sim_node, worldmodel_node, learner_node, robot_bridge, soccer_bringup, '
-    'numpy, pymunk, mcap, yaml'
+    'sim_node, worldmodel_node, learner_node, robot_bridge, soccer_bringup, soccer_ros2cli, '
+    'soccer_rosbag2, numpy, pymunk, mcap, yaml'
 )
 ROS2_SHIM = '''#!{python}
 """The project's `ros2` command (a subset of ros2cli); defers to a real ROS 2 `ros2` if sourced."""
 import sys
 
-from soccer_bringup.cli.main import main
+from soccer_ros2cli.main import main
 
 if __name__ == '__main__':
     sys.exit(main())

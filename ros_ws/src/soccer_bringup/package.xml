@@ -4,8 +4,8 @@
   <name>soccer_bringup</name>
   <version>0.1.0</version>
   <description>
-    Bringing the soccer agent's graph up: the demo, launchers, configurations, and the
-    project's own subset of the ros2 command for machines whose ROS 2 comes from PyPI wheels.
+    Bringing the soccer agent's graph up: the graph's description, the launcher and launch
+    file, the demo, the benchmarks of the graph and of recording it, and drawing a bag.
   </description>
   <maintainer email="soccer-agent@example.com">Soccer agent developers</maintainer>
   <license>Apache-2.0</license>
@@ -17,6 +17,8 @@
   <exec_depend>worldmodel_node</exec_depend>
   <exec_depend>learner_node</exec_depend>
   <exec_depend>robot_bridge</exec_depend>
+  <exec_depend>soccer_ros2cli</exec_depend>
+  <exec_depend>soccer_rosbag2</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

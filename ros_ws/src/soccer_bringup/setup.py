@@ -11,23 +11,21 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-        ('share/' + PACKAGE + '/config', ['config/fastdds.xml']),
         ('share/' + PACKAGE + '/launch', ['launch/soccer.launch.py']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='Soccer agent developers',
     maintainer_email='soccer-agent@example.com',
-    description='Bring-up of the soccer agent graph: demo, launchers, and a ros2 command subset.',
+    description='Bring-up of the soccer agent graph: launcher, launch file, demo, benchmarks.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'demo = soccer_bringup.demo:main',
             'soccer = soccer_bringup.launcher:main',
             'bench = soccer_bringup.bench:main',
-            'render_bag = soccer_bringup.bag.render:main',
-            'bag_bench = soccer_bringup.bag.bench:main',
-            'ros2 = soccer_bringup.cli.main:main',
+            'render_bag = soccer_bringup.render_bag:main',
+            'bag_bench = soccer_bringup.bag_bench:main',
         ],
     },
 )

@@ -1,1 +1,1 @@
-"""Bringing the soccer graph up: the demo, child-process handling, the ros2 command subset."""
+"""Bringing the soccer graph up: its description, launcher, demo, benchmarks; drawing bags."""

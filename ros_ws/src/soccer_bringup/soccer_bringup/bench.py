@@ -17,10 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from soccer_bringup.cli.api.graph import CliNode, cli_node
 from soccer_bringup.graph import GraphOptions
 from soccer_bringup.launcher import Launcher
 from soccer_interfaces.msg import Command, WorldModel, WorldState
+from soccer_ros2cli.api.graph import CliNode, cli_node
 from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_MODEL, WORLD_STATE
 
 

@@ -26,10 +26,10 @@ from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import pretrain, summary_row, write_csv
 from sim_node.config import CYCLE_DT
 from sim_node.world import World
-from soccer_bringup.cli.api.graph import cli_node
 from soccer_bringup.graph import GraphOptions
 from soccer_bringup.launcher import Launcher, exit_reason, stop_uninterrupted
 from soccer_interfaces.msg import EpisodeSummary as EpisodeSummaryMsg
+from soccer_ros2cli.api.graph import cli_node
 from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 
 PRETRAIN_EXECUTIONS = 1000

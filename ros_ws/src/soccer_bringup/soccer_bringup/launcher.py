@@ -19,10 +19,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from soccer_bringup.cli.api.ament import apply_graph_defaults
-from soccer_bringup.cli.api.graph import CliNode, cli_node
 from soccer_bringup.graph import CHOICES, GraphOptions, describe, parse_value, record_arguments
 from soccer_bringup.processes import Child, stop_all
+from soccer_ros2cli.api.ament import apply_graph_defaults
+from soccer_ros2cli.api.graph import CliNode, cli_node
 
 CONNECT_TIMEOUT = 30.0
 """Seconds to wait for the learner and the world-model node to find each other."""

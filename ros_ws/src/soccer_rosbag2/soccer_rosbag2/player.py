@@ -15,16 +15,22 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from builtin_interfaces.msg import Time
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from soccer_bringup.bag.metadata import qos_profile
-from soccer_bringup.bag.reader import BagError, BagReader
-from soccer_bringup.cli.api.graph import CliNode
-from soccer_bringup.cli.api.message import MessageError, import_type
-from worldmodel_node.topics import CLOCK, CLOCK_QOS
+from soccer_ros2cli.api.graph import CliNode
+from soccer_ros2cli.api.message import MessageError, import_type
+from soccer_rosbag2.metadata import qos_profile
+from soccer_rosbag2.reader import BagError, BagReader
 
 QUEUE_DEPTH = 1000
 """Messages a replay publisher keeps for slow subscribers."""
+CLOCK = '/clock'
+"""Where ``--clock`` publishes the bag's time (ROS 2's simulated-time topic)."""
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+"""The latest time only, reliably."""
 
 
 @dataclass

@@ -20,8 +20,8 @@ import zstandard
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 
-from soccer_bringup.bag.definitions import message_definition, type_hash
-from soccer_bringup.bag.metadata import BagInfo, TopicInfo, qos_dict, qos_text
+from soccer_rosbag2.definitions import message_definition, type_hash
+from soccer_rosbag2.metadata import BagInfo, TopicInfo, qos_dict, qos_text
 
 CHUNK_COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD}
 CHUNK_SIZE = 256 * 1024

@@ -12,7 +12,7 @@ import re
 from functools import cache
 from pathlib import Path
 
-from soccer_bringup.cli.api.ament import package_prefix
+from soccer_ros2cli.api.ament import package_prefix
 
 SEPARATOR = '=' * 80
 PRIMITIVES = frozenset((

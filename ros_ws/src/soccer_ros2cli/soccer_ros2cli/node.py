@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from soccer_bringup.cli.api.graph import DEFAULT_LIST_SPIN_TIME, cli_node
+from soccer_ros2cli.api.graph import DEFAULT_LIST_SPIN_TIME, cli_node
+
+HELP = 'Various node related sub-commands'
+"""What ``ros2 -h`` says of this command."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

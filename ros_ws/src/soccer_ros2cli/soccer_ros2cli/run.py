@@ -12,7 +12,10 @@ import os
 import shlex
 import sys
 
-from soccer_bringup.cli.api import ament
+from soccer_ros2cli.api import ament
+
+HELP = 'Run a package specific executable'
+"""What ``ros2 -h`` says of this command."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

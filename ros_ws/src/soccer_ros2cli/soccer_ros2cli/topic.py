@@ -12,14 +12,17 @@ from collections import deque
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from soccer_bringup.cli.api.graph import (
+from soccer_ros2cli.api.graph import (
     DEFAULT_DISCOVERY_TIMEOUT,
     DEFAULT_LIST_SPIN_TIME,
     CliNode,
     absolute_name,
     cli_node,
 )
-from soccer_bringup.cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
+from soccer_ros2cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
+
+HELP = 'Various topic related sub-commands'
+"""What ``ros2 -h`` says of this command."""
 
 
 def _add_qos_arguments(parser: argparse.ArgumentParser) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-from soccer_bringup.bag.metadata import BagInfo
+from soccer_rosbag2.metadata import BagInfo
 
 SERVICE_EVENT_SUFFIX = '/_service_event'
 """Topics of service introspection events: ``/<service>/_service_event``."""

@@ -8,13 +8,12 @@ given in the version 9 form. The same text is the MCAP channel's ``offered_qos_p
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from worldmodel_node.atomic import atomic_path
 
 VERSION = 9
 ROS_DISTRO = 'jazzy'
@@ -155,10 +154,17 @@ class BagInfo:
         return yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False)
 
     def write(self, directory: Path) -> Path:
-        """Write metadata.yaml into the bag directory atomically."""
+        """Write metadata.yaml into the bag directory atomically (a temporary file, renamed).
+
+        A reader, or a kill half-way, never sees a half-written metadata.yaml.
+        """
         target = Path(directory) / 'metadata.yaml'
-        with atomic_path(target) as tmp:
+        tmp = target.with_name(f'.{target.name}.tmp')
+        try:
             tmp.write_text(self.as_yaml())
+            os.replace(tmp, target)
+        finally:
+            tmp.unlink(missing_ok=True)
         return target
 
 

@@ -1,8 +1,10 @@
 """Entry point of the project's ``ros2`` command.
 
-Dispatches ``ros2 COMMAND [VERB] ...`` to the command modules. When a real ROS 2 installation
-is sourced (``ROS_DISTRO`` set and another ``ros2`` on PATH), it hands over to that one, unless
-``SOCCER_ROS2_SUBSET=1`` asks for this subset.
+Dispatches ``ros2 COMMAND [VERB] ...`` to the command modules: this package's own and those
+other packages register under the entry-point group ``soccer_ros2cli.command`` (as ros2cli
+finds ``ros2cli.command`` extensions; ``ros2 bag`` comes from soccer_rosbag2 this way). When a
+real ROS 2 installation is sourced (``ROS_DISTRO`` set and another ``ros2`` on PATH), it hands
+over to that one, unless ``SOCCER_ROS2_SUBSET=1`` asks for this subset.
 """
 
 from __future__ import annotations
@@ -10,42 +12,53 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Sequence
+from importlib.metadata import entry_points
 from pathlib import Path
 from types import ModuleType
 
-from soccer_bringup.cli import bag, node, param, pkg, run, topic
-from soccer_bringup.cli.api import ament
+from soccer_ros2cli import node, param, pkg, run, topic
+from soccer_ros2cli.api import ament
 
-COMMANDS: dict[str, tuple[ModuleType, str]] = {
-    'run': (run, 'Run a package specific executable'),
-    'pkg': (pkg, 'Various package related sub-commands'),
-    'node': (node, 'Various node related sub-commands'),
-    'topic': (topic, 'Various topic related sub-commands'),
-    'param': (param, 'Various param related sub-commands'),
-    'bag': (bag, 'Various rosbag related sub-commands'),
-}
-_MARKER = 'soccer_bringup.cli.main'
+COMMANDS: dict[str, ModuleType] = {
+    'run': run, 'pkg': pkg, 'node': node, 'topic': topic, 'param': param}
+"""This package's commands. A command module has ``HELP``, ``add_arguments(parser)`` and
+``main(args) -> int``."""
+EXTENSIONS = 'soccer_ros2cli.command'
+"""The entry-point group through which other packages add commands (name = module)."""
+_MARKER = 'soccer_ros2cli.main'
+
+
+def commands() -> dict[str, ModuleType]:
+    """Every command: this package's, then the registered ones in the order of their names."""
+    found = dict(COMMANDS)
+    for entry in sorted(entry_points(group=EXTENSIONS), key=lambda e: e.name):
+        found.setdefault(entry.name, entry.load())
+    return found
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse, but an unknown command names what this subset supports."""
 
+    supported: Sequence[str] = ()
+
     def error(self, message: str) -> None:
         if 'invalid choice' in message and self.prog == 'ros2':
             message = (f"{message}\nThis is the soccer project's subset of ros2 (ROS 2 from PyPI "
-                       f'wheels has no ros2cli); it supports: {", ".join(COMMANDS)} '
+                       f'wheels has no ros2cli); it supports: {", ".join(self.supported)} '
                        '(see ros2 COMMAND -h).')
         super().error(message)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every supported command and verb."""
+def build_parser(found: dict[str, ModuleType]) -> argparse.ArgumentParser:
+    """The argument parser of every command in ``found`` and its verbs."""
     parser = _Parser(prog='ros2', description='ros2 is an extensible command-line tool for ROS 2. '
                      "(The soccer project's subset of it.)")
     commands = parser.add_subparsers(dest='command', metavar='Commands', parser_class=_Parser)
     commands.required = True
-    for name, (module, help_text) in COMMANDS.items():
-        sub = commands.add_parser(name, help=help_text, description=help_text)
+    parser.supported = list(found)
+    for name, module in found.items():
+        sub = commands.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(sub)
     return parser
 
@@ -76,9 +89,10 @@ def main(argv: list[str] | None = None) -> int:
     real = real_ros2()
     if real is not None:
         os.execv(real, [real, *argv])
-    args = build_parser().parse_args(argv)
+    found = commands()
+    args = build_parser(found).parse_args(argv)
     ament.apply_graph_defaults(os.environ)
-    module = COMMANDS[args.command][0]
+    module = found[args.command]
     try:
         return module.main(args)
     except KeyboardInterrupt:

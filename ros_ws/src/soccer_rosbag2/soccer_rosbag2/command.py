@@ -1,4 +1,8 @@
-"""``ros2 bag record | play | info``: rosbag2 MCAP bags, with the real tool's syntax."""
+"""``ros2 bag record | play | info``: rosbag2 MCAP bags, with the real tool's syntax.
+
+The ``bag`` command of soccer_ros2cli's ``ros2``, which finds it through this package's
+``soccer_ros2cli.command`` entry point, as ros2cli finds rosbag2's ros2bag.
+"""
 
 from __future__ import annotations
 
@@ -9,13 +13,15 @@ import sys
 import time
 from pathlib import Path
 
-from soccer_bringup.bag.player import Player
-from soccer_bringup.bag.reader import BagError, BagReader
-from soccer_bringup.bag.recorder import Recorder
-from soccer_bringup.bag.summary import format_info
-from soccer_bringup.bag.writer import BagWriter
-from soccer_bringup.cli.api.graph import CliNode, cli_node
+from soccer_ros2cli.api.graph import CliNode, cli_node
+from soccer_rosbag2.player import Player
+from soccer_rosbag2.reader import BagError, BagReader
+from soccer_rosbag2.recorder import Recorder
+from soccer_rosbag2.summary import format_info
+from soccer_rosbag2.writer import BagWriter
 
+HELP = 'Various rosbag related sub-commands'
+"""What ``ros2 -h`` says of this command."""
 DISCOVERY_PERIOD = 0.25
 """Seconds between looks at the graph for new topics."""
 FLUSH_PERIOD = 1.0

@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from soccer_bringup.cli.api import ament
+from soccer_ros2cli.api import ament
+
+HELP = 'Various package related sub-commands'
+"""What ``ros2 -h`` says of this command."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -54,16 +54,16 @@ DDS_PROFILE_VARIABLE = 'FASTRTPS_DEFAULT_PROFILES_FILE'
 
 
 def dds_profile() -> Path | None:
-    """The project's Fast DDS profile (fast discovery on loopback), if installed."""
-    prefix = package_prefix('soccer_bringup')
-    path = prefix / 'share' / 'soccer_bringup' / 'config' / 'fastdds.xml' if prefix else None
+    """The Fast DDS profile of soccer_ros2cli (fast discovery on loopback), if installed."""
+    prefix = package_prefix('soccer_ros2cli')
+    path = prefix / 'share' / 'soccer_ros2cli' / 'config' / 'fastdds.xml' if prefix else None
     return path if path is not None and path.is_file() else None
 
 
 def apply_graph_defaults(env: dict[str, str] | os._Environ) -> None:
-    """Fill in what the project's processes expect when the user has not set it.
+    """Fill in what the processes of a graph expect when the user has not set it.
 
-    AMENT_PREFIX_PATH, so that started executables find their shares, and the project's Fast
+    AMENT_PREFIX_PATH, so that started executables find their shares, and this package's Fast
     DDS profile (see config/fastdds.xml for why).
     """
     env.setdefault('AMENT_PREFIX_PATH', os.pathsep.join(str(p) for p in prefixes()))

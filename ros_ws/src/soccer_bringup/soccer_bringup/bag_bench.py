@@ -19,14 +19,14 @@ import numpy as np
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 
-from soccer_bringup.bag.player import Player
-from soccer_bringup.bag.reader import BagReader
-from soccer_bringup.bag.writer import BagWriter
 from soccer_bringup.bench import spread_ms
-from soccer_bringup.cli.api.ament import apply_graph_defaults
-from soccer_bringup.cli.api.graph import cli_node
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel
+from soccer_ros2cli.api.ament import apply_graph_defaults
+from soccer_ros2cli.api.graph import cli_node
+from soccer_rosbag2.player import Player
+from soccer_rosbag2.reader import BagReader
+from soccer_rosbag2.writer import BagWriter
 from worldmodel_node.topics import STREAM_QOS
 
 TOPIC = '/bag_bench'

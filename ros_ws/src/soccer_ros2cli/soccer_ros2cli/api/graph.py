@@ -17,7 +17,7 @@ DEFAULT_DISCOVERY_TIMEOUT = 5.0
 """How long a verb waits for the node or topic it names to be discovered, seconds."""
 DEFAULT_LIST_SPIN_TIME = 1.5
 """How long the list verbs listen to the graph, seconds: there is no daemon that already knows
-it. With the project's Fast DDS profile (config/fastdds.xml) peers announce themselves every
+it. With this package's Fast DDS profile (config/fastdds.xml) peers announce themselves every
 0.5 s and are found within 0.2 to 0.9 s here; without it, it can take up to 3 s."""
 
 

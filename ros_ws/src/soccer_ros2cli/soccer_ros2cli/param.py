@@ -9,7 +9,7 @@ from rcl_interfaces.msg import Parameter, ParameterType
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from rclpy.parameter import get_parameter_value
 
-from soccer_bringup.cli.api.graph import CliNode, absolute_name, cli_node
+from soccer_ros2cli.api.graph import CliNode, absolute_name, cli_node
 
 _LABELS = {
     ParameterType.PARAMETER_BOOL: ('Boolean value is:', 'bool_value'),
@@ -22,6 +22,9 @@ _LABELS = {
     ParameterType.PARAMETER_DOUBLE_ARRAY: ('Double values are:', 'double_array_value'),
     ParameterType.PARAMETER_STRING_ARRAY: ('String values are:', 'string_array_value'),
 }
+
+HELP = 'Various param related sub-commands'
+"""What ``ros2 -h`` says of this command."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

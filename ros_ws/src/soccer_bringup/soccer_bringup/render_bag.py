@@ -16,8 +16,8 @@ from rclpy.serialization import deserialize_message
 
 from sim_node.config import CYCLE_DT
 from sim_node.render import Renderer, Snapshot, render_snapshots, save_gif, save_png
-from soccer_bringup.bag.reader import BagError, BagReader
 from soccer_interfaces.msg import LearnerStatus, WorldModel
+from soccer_rosbag2.reader import BagError, BagReader
 from worldmodel_node.msgconv import world_model_from_msg
 
 WORLD_MODEL_TOPIC = '/world_model'

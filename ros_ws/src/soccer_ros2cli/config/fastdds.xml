@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Fast DDS participant defaults for the soccer graph on one machine.
+  Fast DDS participant defaults for a ROS 2 graph on one machine, and for this ros2 subset,
+  which has no daemon that already knows the graph.
 
   With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, a participant that misses a peer's initial
   announcements only finds it at the peer's next periodic announcement, by default every 3 s:

@@ -14,10 +14,10 @@ from collections.abc import Callable, Iterable
 
 from rclpy.subscription import Subscription
 
-from soccer_bringup.bag.definitions import UnknownTypeError, message_definition, type_hash
-from soccer_bringup.bag.writer import BagWriter
-from soccer_bringup.cli.api.graph import CliNode, absolute_name
-from soccer_bringup.cli.api.message import MessageError, import_type
+from soccer_ros2cli.api.graph import CliNode, absolute_name
+from soccer_ros2cli.api.message import MessageError, import_type
+from soccer_rosbag2.definitions import UnknownTypeError, message_definition, type_hash
+from soccer_rosbag2.writer import BagWriter
 
 QUEUE_DEPTH = 1000
 """Messages a subscription holds before the recorder takes them (no loss below ~10 kHz)."""

@@ -23,7 +23,7 @@ from mcap.reader import NonSeekingReader, make_reader
 from mcap.records import Channel, Message, Schema
 from zstandard import ZstdError
 
-from soccer_bringup.bag.metadata import BagInfo, MetadataError, TopicInfo, parse_metadata
+from soccer_rosbag2.metadata import BagInfo, MetadataError, TopicInfo, parse_metadata
 
 SCHEMA_ENCODINGS = ('ros2msg', 'ros2idl', '')
 """'' is what rosbag2 writes when it found no definition for a type (the CDR still plays)."""

@@ -1,1 +1,0 @@
-"""rosbag2 MCAP bags: what ``ros2 bag`` of this project writes and reads."""
