@@ -1,0 +1,52 @@
+"""The paper's experiments, headless, over seeds (``ros2 run learner_node experiment NAME``).
+
+- ``fig1``: against the static goalkeeper, learning inside the skills and the selection at the
+  same time versus learning the selection only, both from skills pre-trained alone; the
+  hand-coded player's return as the baseline.
+- ``fig2``: the normal versus the strong kicker against the hand-coded player slowed to 1/3 of
+  its speed, skills pre-trained with the strong kicker; the hand-coded player (full speed,
+  normal kicker) in the learner's place as the baseline.
+- ``table1``: from fig2's last episodes, the share of each offensive skill chosen while owning
+  the ball, per kicker (fig2's tasks already in ``--out`` from a run of the same seeds, episodes
+  and pre-training are kept; the others are played first).
+- ``fig3``: the skill-level return of shootGoal per execution in the static-goalkeeper game,
+  with both levels learning, with the skills learning under random selection, and with the
+  selection learning only (all from pre-trained skills).
+- ``goals``: goals per minute of game time against the static goalkeeper: the learner while it
+  learns (``--episodes``), the same learner playing as many episodes greedily afterwards (no
+  exploration, no learning), the hand-coded player at full speed and at 1/3 speed.
+
+Each (variant, seed) is one task, run in worker processes (``--workers``), each from its own
+seeds (pre-training world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is
+reproducible whatever the number of workers. Outputs in ``--out/NAME/``: one CSV per task
+(``trainer.CSV_FIELDS``), written as the task ends; ``run.json`` (what the episodes are of,
+the finished tasks and their seconds, so ``--resume`` can go on after a stop); ``summary.json``
+(every claim, its numbers, the test used, whether it holds, the paper's numbers, and how each
+learner's skills fare in the game); and a PNG in the paper's style (mean over seeds of the
+100-episode moving mean, shaded 95 % confidence band, the baseline as a line; bars with 95 %
+intervals for table1 and goals).
+
+The package along those seams: ``settings`` (what each experiment plays), ``runner`` (tasks,
+workers, resume and outputs), ``results`` (the episodes as tables), ``claims`` (statistics and
+summaries), ``plots`` (the figures) and ``cli`` (the command).
+"""
+
+from learner_node.experiments.claims import summarise_fig2, summarise_fig3, summarise_table1
+from learner_node.experiments.results import Table, read_results
+from learner_node.experiments.runner import ExperimentError, run_experiment
+from learner_node.experiments.settings import (
+    DERIVED,
+    EXPERIMENTS,
+    VARIANTS,
+    Setting,
+    Task,
+    freeze,
+    handcoded_episode,
+    pretrained,
+)
+
+__all__ = [
+    'DERIVED', 'EXPERIMENTS', 'VARIANTS', 'ExperimentError', 'Setting', 'Table', 'Task', 'freeze',
+    'handcoded_episode', 'pretrained', 'read_results', 'run_experiment', 'summarise_fig2',
+    'summarise_fig3', 'summarise_table1',
+]
