@@ -28,7 +28,9 @@ from learner_node.experiments import (
     summarise_fig3,
     summarise_table1,
 )
-from learner_node.hierarchy import AgentConfig
+from learner_node.experiments.skills import run_skills
+from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig
+from learner_node.skills import SKILL_NAMES
 from learner_node.stats import (
     band,
     greater_paired,
@@ -79,7 +81,8 @@ def test_smoothing_and_bands() -> None:
 def test_handcoded_returns_count_like_the_learner() -> None:
     summary = handcoded_episode(World(seed=1), 'goalkeeper')
     goals = summary.goals_for - summary.goals_against
-    assert summary.episode_return == pytest.approx(-summary.steps + 100.0 * goals)
+    assert summary.episode_return == pytest.approx(SELECTION_STEP_REWARD * summary.steps
+                                                   + 100.0 * goals)
     slow = handcoded_episode(World(seed=1), 'goalkeeper', speed=1.0 / 3.0)
     assert slow.steps != summary.steps
 
@@ -105,6 +108,28 @@ def test_smoke_runs_write_their_outputs(name: str, tmp_path: Path) -> None:
     again = run_experiment(name, seeds=2, episodes=4, workers=1, out=tmp_path / 'again',
                            pretrain_executions=10)
     assert again['claims'] == summary['claims']
+
+
+def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -> None:
+    summary = run_skills([3, 4], pretrain=5, executions=3, episodes=2, workers=2,
+                         out=tmp_path)
+    directory = tmp_path / 'skills'
+    assert summary['seeds'] == [3, 4]
+    assert {f.name for f in directory.iterdir()} == {'seed3.json', 'seed4.json',
+                                                      'summary.json', 'skills.png'}
+    assert set(summary['game']) == {'all_handcoded', 'all_learned',
+                                    *(f'only_{n}' for n in SKILL_NAMES)}
+    assert len(summary['claims']) == 3 + len(SKILL_NAMES)
+    assert all(isinstance(c['holds'], bool) for c in summary['claims'])
+    rates = summary['scenarios']['approachBall']['handcoded']['success_rate']
+    assert all(0.0 <= r <= 1.0 for r in rates['values'])
+    assert json.loads((directory / 'summary.json').read_text()) == json.loads(
+        json.dumps(summary))
+    # A seed fixes its measures, in any process.
+    again = run_skills([4], pretrain=5, executions=3, episodes=2, workers=1,
+                       out=tmp_path / 'again')
+    assert again['game']['all_learned']['values'] == summary['game']['all_learned'][
+        'values'][1:]
 
 
 def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:

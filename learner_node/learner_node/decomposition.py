@@ -42,8 +42,8 @@ class ScenarioStats:
 
     success_rate: float
     """Share of the judged executions (not cut short by the episode) that succeeded."""
-    cycles_to_success: float
-    """Mean actions of the successful executions (nan when none succeeded)."""
+    cycles_to_success: float | None
+    """Mean actions of the successful executions (None when none succeeded)."""
     speed: float
     """Mean translational speed over every judged execution, m/s."""
     executions: int
@@ -58,7 +58,7 @@ def scenario_stats(world: World, agent: HierarchicalAgent, name: str, executions
     won = [r for r in judged if r.outcome == 'success']
     return ScenarioStats(
         success_rate=len(won) / len(judged) if judged else 0.0,
-        cycles_to_success=float(np.mean([r.cycles for r in won])) if won else float('nan'),
+        cycles_to_success=float(np.mean([r.cycles for r in won])) if won else None,
         speed=float(np.mean([r.speed for r in judged])) if judged else 0.0,
         executions=len(judged))
 

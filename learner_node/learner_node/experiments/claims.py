@@ -13,6 +13,7 @@ import numpy as np
 
 from learner_node.experiments.results import Results, seed_curves
 from learner_node.experiments.settings import Setting
+from learner_node.hierarchy import GOAL_REWARD, SELECTION_STEP_REWARD
 from learner_node.skills import SKILL_NAMES
 from learner_node.stats import (
     TestResult,
@@ -211,6 +212,42 @@ def summarise_goals(results: Results) -> dict:
     return {'claims': claims}
 
 
+ABLATION_REFERENCE = 'all_changes'
+"""The ablation's variant with every selector change; each other variant takes some back."""
+
+
+def summarise_ablation(results: Results) -> dict:
+    """Each selector change taken back alone (and all at once) against all of them together.
+
+    Over the last ``WINDOW`` episodes: goals per minute and the return counted by one rule for
+    all (``cycle_reward``'s default step; each variant's own return differs in scale with its
+    step reward). A claim per change: all changes together score more goals per minute.
+    """
+    window = min(WINDOW, len(next(iter(results.values()))['steps']))
+    rates, returns = {}, {}
+    for (variant, _), t in sorted(results.items()):
+        last = {k: t[k][-window:] for k in ('steps', 'goals_for', 'goals_against')}
+        minutes = last['steps'].sum() * CYCLE_DT / 60.0
+        rates.setdefault(variant, []).append(float(last['goals_for'].sum() / minutes))
+        common = (GOAL_REWARD * (last['goals_for'] - last['goals_against'])
+                  + SELECTION_STEP_REWARD * last['steps'])
+        returns.setdefault(variant, []).append(float(common.mean()))
+    rates = {k: np.array(v) for k, v in rates.items()}
+    numbers = _intervals(rates)
+    claims = [_claim(f'goals per minute over the last {window} episodes (descriptive)', numbers,
+                     None),
+              _claim(f'return per episode over the last {window} episodes, one rule for all '
+                     '(descriptive)', _intervals({k: np.array(v) for k, v in returns.items()}),
+                     None)]
+    for variant in rates:
+        if variant != ABLATION_REFERENCE:
+            claims.append(_claim(
+                f'{ABLATION_REFERENCE} scores more goals per minute than {variant}',
+                {ABLATION_REFERENCE: numbers[ABLATION_REFERENCE], variant: numbers[variant]},
+                greater_welch(rates[ABLATION_REFERENCE], rates[variant])))
+    return {'claims': claims, 'window': window}
+
+
 def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> dict:
     """How each learner's skills fare in the game over its last ``window`` episodes.
 
@@ -249,7 +286,7 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
 
 SUMMARIES: dict[str, Callable[[Results], dict]] = {
     'fig1': summarise_fig1, 'fig2': summarise_fig2, 'table1': summarise_table1,
-    'fig3': summarise_fig3, 'goals': summarise_goals}
+    'fig3': summarise_fig3, 'goals': summarise_goals, 'ablation': summarise_ablation}
 
 
 def handcoded_baseline(results: Results) -> tuple[str, float]:

@@ -96,6 +96,10 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                          f'Skills chosen while owning the ball (last {summary["window"]} '
                          f'episodes of fig2)')
     numbers = summary['claims'][0]['numbers']
+    if name == 'ablation':
+        return plot_bars({'goals per minute': numbers}, {}, 'goals per minute of game time',
+                         path, f'Ablation: each selector change taken back (last '
+                         f'{summary["window"]} of the goalkeeper episodes)')
     return plot_bars({'goals per minute': numbers}, {'goals per minute': PAPER_GOALS},
                      'goals per minute of game time', path,
                      'Goals against the static goalkeeper')

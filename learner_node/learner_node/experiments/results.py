@@ -35,11 +35,14 @@ def task_file(variant: str, seed: int) -> str:
     return f'{variant}_seed{seed}.csv'
 
 
-def read_results(directory: Path, experiment: str, seeds: int) -> Results:
-    """The episodes of an experiment's tasks from their CSVs; ValueError naming a bad file."""
+def read_results(directory: Path, experiment: str, seeds: int, seed_base: int = 0) -> Results:
+    """The episodes of an experiment's tasks (seeds ``seed_base`` on) from their CSVs.
+
+    ValueError naming a bad file.
+    """
     results: Results = {}
     for variant in VARIANTS[experiment]:
-        for seed in range(seeds):
+        for seed in range(seed_base, seed_base + seeds):
             path = directory / task_file(variant, seed)
             with path.open(newline='') as f:
                 rows = list(csv.reader(f))

@@ -63,17 +63,17 @@ def _save_run(directory: Path, run: dict, task_seconds: dict[str, float | None])
 
 
 def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Path,
-               pretrain_executions: int, resume: bool) -> tuple[Results, dict]:
+               pretrain_executions: int, resume: bool, seed_base: int) -> tuple[Results, dict]:
     """Play the tasks of an experiment in worker processes, writing each one's CSV as it ends.
 
     With ``resume``, the tasks an earlier run of the same seeds, episodes and pre-training
     finished (``run.json``) are read back instead. Returns the episodes and the run record.
     """
-    run = {'experiment': name, 'seeds': seeds, 'episodes': episodes,
+    run = {'experiment': name, 'seeds': seeds, 'seed_base': seed_base, 'episodes': episodes,
            'pretrain_executions': pretrain_executions}
     task_seconds = _load_run(directory, run) if resume else {}
     tasks = [Task(name, variant, seed, episodes, pretrain_executions)
-             for variant in VARIANTS[name] for seed in range(seeds)]
+             for variant in VARIANTS[name] for seed in range(seed_base, seed_base + seeds)]
     todo = [t for t in tasks if task_file(t.variant, t.seed) not in task_seconds]
     _save_run(directory, run, task_seconds)
     start = time.monotonic()
@@ -96,14 +96,14 @@ def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Pa
         raise ExperimentError(f'{name}: {len(failed)} of {len(tasks)} tasks failed '
                               f'({", ".join(failed)}); the others are kept in {directory}, '
                               f'--resume plays only what is missing')
-    return read_results(directory, name, seeds), {
+    return read_results(directory, name, seeds, seed_base), {
         'resumed_tasks': len(tasks) - len(todo),
         'task_seconds_total': round(sum(v or 0.0 for v in task_seconds.values()), 1)}
 
 
 def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
-                   pretrain_executions: int, resume: bool = False) -> dict:
-    """Run an experiment's tasks, write its outputs, return its summary.
+                   pretrain_executions: int, resume: bool = False, seed_base: int = 0) -> dict:
+    """Run an experiment's tasks (seeds ``seed_base`` on), write its outputs, return its summary.
 
     A derived experiment reads its source's episodes, playing only the source's tasks that no
     earlier run of the same seeds, episodes and pre-training finished in ``out``; with
@@ -113,11 +113,12 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
     start = time.monotonic()
     source = DERIVED.get(name, name)
     results, record = _run_tasks(source, seeds, episodes, workers, out / source,
-                                 pretrain_executions, resume or name in DERIVED)
+                                 pretrain_executions, resume or name in DERIVED, seed_base)
     summary = SUMMARIES[name](results)
     summary['diagnostics'] = diagnostics(results, VARIANTS[source],
                                          min(WINDOW, max(1, episodes // 2)))
-    summary.update(experiment=name, seeds=seeds, episodes=episodes, workers=workers,
+    summary.update(experiment=name, seeds=seeds, seed_base=seed_base, episodes=episodes,
+                   workers=workers,
                    pretrain_executions=pretrain_executions, episodes_from=str(out / source),
                    **record)
     directory = out / name

@@ -10,7 +10,7 @@ from collections import Counter
 from dataclasses import dataclass, replace
 
 from learner_node.driver import EpisodeSummary
-from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
 from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import pretrain, train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
@@ -55,7 +55,7 @@ class Setting:
 def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
     """One episode of the hand-coded player driving the learner robot at ``speed`` x its limits.
 
-    The return is counted as the learner's selection level counts it (-1 a cycle, +-100 a goal).
+    The return is counted as the learner's selection level counts it (``cycle_reward``).
     """
     robot = world.config.robot
     player = HandCodedPlayer(world.config.field, replace(
@@ -105,15 +105,6 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
     return train(agent, world, setting.scenario, task.episodes)
 
 
-def freeze(agent: HierarchicalAgent) -> None:
-    """Make an agent act greedily at both levels and learn nothing (to evaluate its policy)."""
-    agent.config.learn_skills = agent.config.learn_selection = False
-    agent.config.random_selection = False
-    for learner in (agent.selector, *(r.learner for r in agent.skills.values())):
-        learner.params = replace(learner.params, epsilon=0.0)
-    agent.apply_switches()
-
-
 VARIANTS: dict[str, dict[str, Setting]] = {
     'fig1': {
         'skills_and_selection': Setting('goalkeeper', AgentConfig()),
@@ -139,9 +130,19 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'handcoded_full_speed': Setting('goalkeeper'),
         'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
     },
+    'ablation': {
+        'all_changes': Setting('goalkeeper', AgentConfig()),
+        'joint_selector_tiling': Setting('goalkeeper', AgentConfig(selector_groups=None)),
+        'timeouts_not_bootstrapped': Setting('goalkeeper',
+                                             AgentConfig(bootstrap_timeouts=False)),
+        'paper_step_reward': Setting('goalkeeper', AgentConfig(selection_step_reward=-1.0)),
+        'old_selector': Setting('goalkeeper', AgentConfig(
+            selector_groups=None, bootstrap_timeouts=False, selection_step_reward=-1.0)),
+    },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
 DERIVED = {'table1': 'fig2'}
 """Experiments computed from another's episodes: name -> the experiment that plays them."""
-EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals')
-DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500}
+EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
+DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500,
+                    'ablation': 500}

@@ -1,0 +1,139 @@
+"""``experiment skills``: the learned skills against the hand-coded ones, without the selector.
+
+Per seed, ``decomposition.measure``: the skills pre-trained alone, then frozen, in their own
+scenarios (success rate, cycles to success, speed) and in the static-goalkeeper game under the
+hand-coded choice of skill (all hand-coded, all learned, each learned skill alone). Outputs in
+``--out/skills/``: ``seed<k>.json`` per seed as it ends, ``summary.json`` (the numbers with 95 %
+intervals over seeds, the issue's targets with their one-sided paired tests), ``skills.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import time
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from learner_node.decomposition import measure
+from learner_node.plots import save_png
+from learner_node.skills import SKILL_NAMES
+from learner_node.stats import greater_paired, mean_interval
+from worldmodel_node.atomic import atomic_path
+
+SCENARIO_EXECUTIONS = 100
+"""Executions of each skill in its scenario, learned and hand-coded, per seed."""
+GAME_EPISODES = 200
+"""Default goalkeeper episodes per seed of each variant of the game under the hand-coded choice."""
+ALL_LEARNED_MARGIN = 30.0
+"""Target: all learned skills return within this of all hand-coded ones (reward units)."""
+ONE_SKILL_MARGIN = 10.0
+"""Target: each learned skill swapped in alone returns within this of all hand-coded ones."""
+APPROACH_CYCLES_RATIO = 1.15
+"""Target: approachBall's cycles to success at most this times the hand-coded skill's."""
+SHOOT_SUCCESS_RATIO = 0.9
+"""Target: shootGoal's success rate at least this times the hand-coded skill's."""
+
+
+def _write_json(path: Path, data: dict) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + '\n')
+
+
+def _run_seed(job: tuple[int, int, int, int, str]) -> dict:
+    seed, pretrain, executions, episodes, out = job
+    started = time.monotonic()
+    result = measure(seed, pretrain, executions, episodes)
+    result['seconds'] = round(time.monotonic() - started, 1)
+    _write_json(Path(out) / f'seed{seed}.json', result)
+    return result
+
+
+def _interval(values: list[float | None]) -> dict:
+    """Mean and 95 % interval over the seeds that have a value (None: no success to time)."""
+    known = [v for v in values if v is not None]
+    if not known:
+        return {'mean': None, 'low': None, 'high': None, 'values': values}
+    i = mean_interval(known)
+    return {'mean': i.mean, 'low': i.low, 'high': i.high, 'values': values}
+
+
+def summarise(results: list[dict]) -> dict:
+    """Means with intervals over seeds, and each target with its paired one-sided test."""
+    game = {v: [r['game'][v] for r in results] for v in results[0]['game']}
+    hand = np.array(game['all_handcoded'])
+    scenarios = {name: {who: {k: _interval([r['scenarios'][name][who][k] for r in results])
+                              for k in ('success_rate', 'cycles_to_success', 'speed')}
+                        for who in ('learned', 'handcoded')} for name in SKILL_NAMES}
+
+    def scenario(name: str, who: str, key: str) -> np.ndarray:
+        """Per seed (nan where a seed has no value, so that no test can hold on it)."""
+        return np.array([math.nan if v is None else v
+                         for v in scenarios[name][who][key]['values']])
+
+    targets = [{
+        'claim': f'all learned skills return within {ALL_LEARNED_MARGIN:g} of all hand-coded',
+        'test': greater_paired(np.array(game['all_learned']) + ALL_LEARNED_MARGIN,
+                               hand).as_dict()}]
+    targets += [{
+        'claim': f'{name} alone returns within {ONE_SKILL_MARGIN:g} of all hand-coded',
+        'test': greater_paired(np.array(game[f'only_{name}']) + ONE_SKILL_MARGIN,
+                               hand).as_dict()} for name in SKILL_NAMES]
+    targets += [{
+        'claim': f'approachBall takes at most {APPROACH_CYCLES_RATIO:g}x the hand-coded cycles',
+        'test': greater_paired(APPROACH_CYCLES_RATIO * scenario(
+            'approachBall', 'handcoded', 'cycles_to_success'),
+            scenario('approachBall', 'learned', 'cycles_to_success')).as_dict()}, {
+        'claim': f'shootGoal succeeds at least {SHOOT_SUCCESS_RATIO:g}x as often as hand-coded',
+        'test': greater_paired(scenario('shootGoal', 'learned', 'success_rate'),
+                               SHOOT_SUCCESS_RATIO * scenario('shootGoal', 'handcoded',
+                                                              'success_rate')).as_dict()}]
+    for target in targets:
+        target['holds'] = target['test']['holds']
+    return {'experiment': 'skills', 'seeds': [r['seed'] for r in results],
+            'game': {v: _interval(values) for v, values in game.items()},
+            'scenarios': scenarios, 'claims': targets,
+            'task_seconds': {str(r['seed']): r['seconds'] for r in results}}
+
+
+def plot(summary: dict, path: Path) -> Path:
+    """Game returns per variant (95 % intervals) beside the all-hand-coded line."""
+    fig = Figure(figsize=(9, 4.5))
+    ax = fig.add_subplot()
+    names = list(summary['game'])
+    means = [summary['game'][n]['mean'] for n in names]
+    errors = [[m - summary['game'][n]['low'] for n, m in zip(names, means, strict=True)],
+              [summary['game'][n]['high'] - m for n, m in zip(names, means, strict=True)]]
+    ax.bar(range(len(names)), means, yerr=errors, capsize=3, color='tab:blue')
+    ax.axhline(summary['game']['all_handcoded']['mean'], color='black', ls='--',
+               label='all hand-coded')
+    ax.set_xticks(range(len(names)), [n.replace('only_', '') for n in names], rotation=35,
+                  ha='right')
+    ax.set_ylabel('return per episode')
+    ax.set_title('Static-goalkeeper game under the hand-coded choice of skill')
+    ax.grid(alpha=0.3, axis='y')
+    ax.legend(loc='lower left')
+    return save_png(fig, path)
+
+
+def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, workers: int,
+               out: Path) -> dict:
+    """Measure every seed (in ``workers`` processes), then summarise and plot; the summary."""
+    directory = out / 'skills'
+    directory.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    jobs = [(seed, pretrain, executions, episodes, str(directory)) for seed in seeds]
+    if workers > 1 and len(jobs) > 1:
+        with multiprocessing.get_context('fork').Pool(min(workers, len(jobs))) as pool:
+            results = pool.map(_run_seed, jobs, chunksize=1)
+    else:
+        results = [_run_seed(job) for job in jobs]
+    summary = summarise(results)
+    summary.update(pretrain_executions=pretrain, scenario_executions=executions,
+                   game_episodes=episodes, wall_seconds=round(time.monotonic() - started, 1))
+    _write_json(directory / 'summary.json', summary)
+    plot(summary, directory / 'skills.png')
+    return summary
