@@ -12,6 +12,11 @@ import yaml
 from conftest import ROS2
 from PIL import Image
 
+from learner_node import checkpoint
+from learner_node.checkpoint import save
+from learner_node.hierarchy import HierarchicalAgent
+from soccer_bringup.demo import set_aside_if_unusable
+
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 LINE = re.compile(r'^episode +(\d+) +(GOAL_FOR|GOAL_AGAINST|TIMEOUT|RESET) +return +(-?\d+) '
                   r'+goals (\d+):(\d+)', re.MULTILINE)
@@ -54,3 +59,17 @@ def test_the_demo_learns_records_plots_and_carries_on(ros_env: dict[str, str],
     assert 'pre-training' not in second.stdout
     assert [int(n) for n, *_ in LINE.findall(second.stdout)] == [5, 6]
     assert len(list((tmp_path / 'bags').iterdir())) == 2
+
+
+def test_a_checkpoint_of_an_older_learner_is_set_aside_not_lost(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / 'learner.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 1)
+    save(HierarchicalAgent(), path)
+    monkeypatch.undo()
+    old = path.read_bytes()
+    set_aside_if_unusable(path)
+    assert not path.exists() and (tmp_path / 'learner.npz.unusable').read_bytes() == old
+    save(HierarchicalAgent(), path)
+    set_aside_if_unusable(path)  # a loadable one stays where it is
+    assert path.exists()

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import TextIO
 
-from learner_node.checkpoint import save
+from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import EpisodeSummary
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.msgconv import summary_from_msg
@@ -45,6 +45,21 @@ def episode_line(summary: EpisodeSummary) -> str:
             f'return {summary.episode_return:6.0f}  '
             f'goals {summary.goals_for}:{summary.goals_against}  '
             f'{summary.steps * CYCLE_DT:5.1f} s   {shares}')
+
+
+def set_aside_if_unusable(checkpoint: Path) -> None:
+    """Move a checkpoint this learner cannot load (an older format, damage) out of the way.
+
+    It is kept beside, renamed, so that nothing is lost; the demo then pre-trains anew.
+    """
+    if not checkpoint.exists():
+        return
+    try:
+        load(HierarchicalAgent(), checkpoint)
+    except CheckpointError as exc:
+        aside = checkpoint.with_name(checkpoint.name + '.unusable')
+        checkpoint.replace(aside)
+        print(f'demo: {exc}; kept it as {aside}', flush=True)
 
 
 def _pretrain(checkpoint: Path, seed: int, executions: int) -> None:
@@ -97,6 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes <= 0 or args.pretrain <= 0 or args.timeout <= 0:
         parser.error('--episodes, --pretrain and --timeout must be positive')
     checkpoint = args.out / 'learner.npz'
+    set_aside_if_unusable(checkpoint)
     if not checkpoint.exists():
         _pretrain(checkpoint, args.seed, args.pretrain)
     stamp = datetime.datetime.now().strftime('%Y_%m_%d-%H_%M_%S')
