@@ -52,11 +52,17 @@ def test_learning_switches_are_independent() -> None:
 
 def test_only_applicable_skills_are_chosen() -> None:
     agent = HierarchicalAgent(AgentConfig(random_selection=True), seed=3)
-    held = Features(ball_visible=True, ball_in_fingers=True, goal_dist=5.0)
+    # Held near the goal, 57 degrees off it; held near the own goal, facing the other one.
+    near_goal = Features(ball_visible=True, ball_in_fingers=True, goal_dist=2.0, goal_angle=1.0,
+                         goal_left_angle=1.3, goal_right_angle=0.7, own_goal_dist=7.0)
+    near_own = Features(ball_visible=True, ball_in_fingers=True, goal_dist=8.0,
+                        own_goal_dist=1.0, own_goal_angle=3.1)
     lost = Features(ball_visible=False)
     for _ in range(50):
-        agent.begin_episode(held)
-        assert agent.active in {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}
+        agent.begin_episode(near_goal)
+        assert agent.active in {'turnBall', 'shootGoal'}
+        agent.begin_episode(near_own)
+        assert agent.active in {'dribbleBall', 'shootAway'}
         agent.begin_episode(lost)
         assert agent.active == 'searchBall'
     assert set(agent.owning_choices) == {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}

@@ -66,13 +66,16 @@ def test_a_restarted_source_is_a_new_run_heard_at_once() -> None:
     proc.process(model(stamp=53.2, episode=9, goals_for=3), 0.0)
     # Within the stale timeout earlier stamps are a clock going back, and refused.
     assert proc.process(model(stamp=16.3), 0.2).reason == p.STAMP_NOT_RISING
-    # Silent past the timeout, the same source with earlier stamps is a restart of it.
-    restarted = proc.process(model(stamp=0.1, episode=0), 1.0)
+    # Silent past the timeout, the same world model sent again is still refused ...
+    assert proc.process(model(stamp=53.2, episode=9, goals_for=3), 5.0).reason == (
+        p.STAMP_NOT_RISING)
+    # ... and the same source with earlier stamps is a restart of it.
+    restarted = proc.process(model(stamp=0.1, episode=0), 6.0)
     assert isinstance(restarted, p.WorldStateData)
     assert restarted.events & p.EVENT_SOURCE_CHANGED and restarted.events & p.EVENT_EPISODE_START
     assert not restarted.events & (p.EVENT_GOAL_FOR | p.EVENT_GOAL_AGAINST)
     assert proc.restarts == 1
-    assert proc.process(model(stamp=0.2, episode=0), 1.1).events == 0
+    assert proc.process(model(stamp=0.2, episode=0), 6.1).events == 0
 
 
 def test_one_absurd_stamp_locks_a_source_out_for_the_stale_timeout_only() -> None:

@@ -195,7 +195,9 @@ class WorldModelProcessor:
         if problem is None and same_source and model.stamp <= self._last.stamp:
             # A source silent past the stale timeout that comes back with earlier stamps is a
             # new run of it (a restarted simulator, a rebooted robot), not a clock going back.
-            rerun = now - self._last_time > self.config.stale_timeout
+            # The same stamp again is the same world model sent again (lockstep resends it).
+            rerun = (model.stamp < self._last.stamp
+                     and now - self._last_time > self.config.stale_timeout)
             if not rerun:
                 problem = Rejected(STAMP_NOT_RISING,
                                    f'stamp {model.stamp:.3f} after {self._last.stamp:.3f}')
