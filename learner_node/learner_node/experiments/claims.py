@@ -33,6 +33,9 @@ LONG_WINDOW = 1000
 """The same for the 6000 episodes of fig2, and table1's final episodes."""
 OFFENSIVE_SKILLS = ('dribbleBall', 'shootGoal', 'shootAway', 'turnBall')
 """The skills of Table 1."""
+LEARNER_TARGET = 0.8
+"""The learner should score at least this share of the 1/3-speed hand-coded player's goals per
+minute (the paper's real robot: 0.75 against 0.94)."""
 
 
 def _variants(results: Results) -> list[str]:
@@ -209,6 +212,23 @@ def summarise_goals(results: Results) -> dict:
             {better: numbers[better], worse: numbers[worse]},
             greater_welch(rates[better], rates[worse]),
             paper={k: PAPER_GOALS.get(k) for k in (better, worse)}))
+    # The issue's targets: the learner's last episodes against the slowed hand-coded player.
+    window = min(WINDOW, len(next(iter(results.values()))['steps']))
+    late = np.array([float(t['goals_for'][-window:].sum()
+                           / (t['steps'][-window:].sum() * CYCLE_DT / 60.0))
+                     for (v, _), t in sorted(results.items()) if v == 'learner'])
+    third = rates['handcoded_third_speed']
+    claims.append(_claim(
+        f'the learner scores at least {LEARNER_TARGET:g}x the goals per minute of the '
+        f'hand-coded player at 1/3 speed (learner: its last {window} episodes)',
+        _intervals({'learner_last': late, f'{LEARNER_TARGET:g}x handcoded_third_speed':
+                    LEARNER_TARGET * third}),
+        greater_welch(late, LEARNER_TARGET * third)))
+    claims.append(_claim(
+        'the same learner played greedily scores more goals per minute than while learning '
+        f'(its last {window} episodes)',
+        _intervals({'learner_greedy': rates['learner_greedy'], 'learner_last': late}),
+        greater_paired(rates['learner_greedy'], late)))
     return {'claims': claims}
 
 
