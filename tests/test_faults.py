@@ -7,6 +7,7 @@ resume, the learner keeps its weights and counters, no process dies.
 
 from __future__ import annotations
 
+import re
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -60,7 +61,9 @@ def test_a_restarted_simulator_is_heard_at_once_and_the_learner_carries_on(
     assert watcher.spin_until(lambda: time.monotonic() > first_at + 2.0, 5.0)
     resumed = [m for t, m in states[count:] if m.valid and t <= first_at + 2.0]
     assert len(resumed) >= 15, [m.cycle for m in resumed]
-    assert 'stamp_not_rising' not in procs['worldmodel'].output().split('a new run')[-1]
+    # After the restart nothing of the new run is refused but its first world model sent again.
+    later = procs['worldmodel'].output().split('a new run')[-1]
+    assert all(a == b for a, b in re.findall(r'stamp (\S+) after (\S+)\)', later)), later
     assert watcher.spin_until(lambda: statuses[-1].total_steps > before.total_steps + 10, 10.0)
     assert statuses[-1].episode >= before.episode
     assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
