@@ -26,14 +26,14 @@ from learner_node.hierarchy import (
     freeze,
 )
 from learner_node.skills import SKILL_NAMES, STEP_REWARD
-from learner_node.trainer import execute_skill, pretrain
+from learner_node.trainer import execute_skill, perceive, pretrain
 from sim_node.config import NORMAL_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import select_skill
 from sim_node.scenarios import reset
 from sim_node.world import World
 from worldmodel_node.features import Features
 from worldmodel_node.model import EpisodeEnd
-from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
+from worldmodel_node.processing import ProcessingConfig, WorldModelProcessor
 
 
 @dataclass(frozen=True)
@@ -104,10 +104,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
         model = reset(world, scenario, world.done or EpisodeEnd.NONE)
         score, total, running = (model.goals_for, model.goals_against), 0.0, None
         while True:
-            state = processor.process(model, model.stamp)
-            if isinstance(state, Rejected):
-                raise RuntimeError(f'the simulator produced a rejected world model: {state}')
-            f = state.features
+            f = perceive(processor, model).features
             command = running.step(f) if running is not None else None
             if command is None:
                 name = select_skill(f)

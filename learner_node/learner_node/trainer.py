@@ -25,9 +25,13 @@ from learner_node.skills import SKILL_NAMES, SKILLS
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.atomic import atomic_path
-from worldmodel_node.features import Features
 from worldmodel_node.model import EpisodeEnd, WorldModel
-from worldmodel_node.processing import ProcessingConfig, Rejected, WorldModelProcessor
+from worldmodel_node.processing import (
+    ProcessingConfig,
+    Rejected,
+    WorldModelProcessor,
+    WorldStateData,
+)
 
 CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_against',
               *(f'use_{name}' for name in SKILL_NAMES),
@@ -49,6 +53,17 @@ def summary_row(summary: EpisodeSummary) -> list:
             *(summary.outcomes[name, 'success'] for name in SKILL_NAMES),
             *(summary.outcomes[name, 'failure'] for name in SKILL_NAMES),
             *(summary.skill_return[name] for name in SKILL_NAMES), summary.last_kick]
+
+
+def perceive(processor: WorldModelProcessor, model: WorldModel) -> WorldStateData:
+    """The world state of a simulated world model, as the world-model node makes it.
+
+    The simulator's stamp is the receive time; a rejection is a simulator bug and raised.
+    """
+    state = processor.process(model, model.stamp)
+    if isinstance(state, Rejected):
+        raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+    return state
 
 
 class HeadlessGame:
@@ -82,9 +97,7 @@ class HeadlessGame:
                 c = self._command
                 self._model = (self._reset(self.world.done) if self.world.done is not None
                                else self.world.step(c.v, c.omega, c.kick))
-            state = self.processor.process(self._model, self._model.stamp)
-            if isinstance(state, Rejected):
-                raise RuntimeError(f'the simulator produced a rejected world model: {state}')
+            state = perceive(self.processor, self._model)
             finished = self.driver.finished_count
             self._command = self.driver.on_state(state)
             if self.driver.finished_count > finished:
@@ -120,13 +133,8 @@ def execute_skill(world: World, agent: HierarchicalAgent, name: str,
     skill, runner = SKILLS[name], agent.skills[name]
     processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
 
-    def perceive(model: WorldModel) -> Features:
-        state = processor.process(model, model.stamp)
-        if isinstance(state, Rejected):
-            raise RuntimeError(f'the simulator produced a rejected world model: {state}')
-        return state.features
-
-    features = perceive(reset(world, skill.scenario, world.done or EpisodeEnd.NONE))
+    features = perceive(processor, reset(world, skill.scenario,
+                                         world.done or EpisodeEnd.NONE)).features
     if not skill.applicable(features):
         return Execution('cut')
     if handcoded:
@@ -137,7 +145,7 @@ def execute_skill(world: World, agent: HierarchicalAgent, name: str,
     cycles, distance = 0, 0.0
     while True:
         model = world.step(*command)
-        features = perceive(model)
+        features = perceive(processor, model).features
         cycles, distance = cycles + 1, distance + abs(model.v)
         if handcoded:
             outcome = runner.judge(features, command[2])
