@@ -20,7 +20,7 @@ from test_graph import ros2
 from learner_node.checkpoint import load, save
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
-from learner_node.trainer import HeadlessGame, pretrain
+from learner_node.trainer import HeadlessGame, perceive, pretrain
 from sim_node.scenarios import reset
 from sim_node.world import World
 from soccer_bringup.bench import measure
@@ -29,8 +29,15 @@ from soccer_bringup.processes import Child
 from soccer_interfaces.msg import Command, LearnerStatus, WorldModel, WorldState
 from soccer_interfaces.srv import SaveCheckpoint
 from worldmodel_node.model import EpisodeEnd
-from worldmodel_node.msgconv import world_model_to_msg
-from worldmodel_node.topics import COMMAND, STREAM_QOS, WORLD_MODEL, WORLD_STATE
+from worldmodel_node.msgconv import world_model_to_msg, world_state_to_msg
+from worldmodel_node.processing import WorldModelProcessor
+from worldmodel_node.topics import (
+    COMMAND,
+    LEARNER_STATUS,
+    STREAM_QOS,
+    WORLD_MODEL,
+    WORLD_STATE,
+)
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 EPISODE_LINE = re.compile(r'episode (\d+): (\w+), return (-?\d+) in (\d+) cycles')
@@ -258,3 +265,29 @@ def test_realtime_graph_runs_at_10_hz_and_answers_within_milliseconds(ros_domain
     p50, p99 = np.percentile(latency, [50, 99])
     print(f'learner answer latency: p50 {p50:.2f} ms, p99 {p99:.2f} ms')
     assert 0.0 < p50 < 5.0
+
+
+def test_a_valid_marked_state_with_absurd_features_is_refused_and_counted(
+        spawn: Callable[..., Child], watcher: Watcher) -> None:
+    """A foreign publisher on world_state: NaN, inf and 1e308 features get stops, not learning."""
+    commands: list[Command] = []
+    statuses: list[LearnerStatus] = []
+    watcher.node.create_subscription(Command, COMMAND, commands.append, 10)
+    watcher.node.create_subscription(LearnerStatus, LEARNER_STATUS, statuses.append,
+                                     STREAM_QOS)
+    injector = watcher.node.create_publisher(WorldState, WORLD_STATE, STREAM_QOS)
+    learner = spawn('learner_node', ROS2, 'run', 'learner_node', 'learner_node')
+    assert watcher.spin_until(lambda: injector.get_subscription_count() >= 1, 30.0), (
+        learner.output())
+    state = perceive(WorldModelProcessor(), reset(World(seed=2), 'goalkeeper', EpisodeEnd.NONE))
+    for i, value in enumerate([math.nan, math.inf, 1e308] * 4):
+        bad = world_state_to_msg(state)
+        bad.cycle, bad.ball_dist = i, value
+        injector.publish(bad)
+        watcher.spin_until(lambda: False, 0.05)
+    assert watcher.spin_until(lambda: statuses and statuses[-1].refused_states >= 10, 10.0), (
+        learner.output())
+    assert all(c.safety_stop and (c.v, c.omega, c.kick) == (0.0, 0.0, False) for c in commands)
+    assert statuses[-1].total_steps == 0
+    assert learner.poll() is None and 'Traceback' not in learner.output()
+    assert 'ball_dist is' in learner.output()

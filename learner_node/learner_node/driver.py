@@ -4,7 +4,9 @@ The driver reads the world state's validity and events and runs the agent's epis
 an episode starts with EVENT_EPISODE_START; a goal (EVENT_GOAL_FOR / EVENT_GOAL_AGAINST) ends
 it as a terminal state; a new episode without a goal (a timeout or a reset) cuts the old one
 off without a last update; a stale or invalid state stops the robot and closes the open steps
-without learning across the gap; a change of source does the same. Both the graph (through
+without learning across the gap, and so does a state marked valid whose features are unsound
+(NaN, infinite or out of bounds: ``unsound_feature``), which is also counted; a change of
+source closes the open steps too. Both the graph (through
 worldmodel_node) and the headless trainer (through the same ``WorldModelProcessor``) feed it, so
 a seed gives the same episodes either way.
 """
@@ -15,6 +17,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from learner_node.hierarchy import HierarchicalAgent
+from worldmodel_node.features import unsound_feature
 from worldmodel_node.processing import (
     EVENT_EPISODE_START,
     EVENT_GOAL_AGAINST,
@@ -73,6 +76,11 @@ class LearnerDriver:
         self.last: EpisodeSummary | None = None
         """The last of them (only the last is kept: a driver runs for a robot's life)."""
         self.safety_stops = 0
+        """Stops ordered because a state was stale, invalid or refused."""
+        self.refused_states = 0
+        """States marked valid that were refused for unsound features."""
+        self.last_refusal = ''
+        """Why the last of them was refused."""
         self._goals = [0, 0]
         """Goals for and against in the open episode, counted from the goal events."""
 
@@ -89,7 +97,11 @@ class LearnerDriver:
     def on_state(self, state: WorldStateData) -> DriverCommand:
         """The command for one world state (a stop when it cannot be acted on)."""
         agent, f = self.agent, state.features
-        if not state.valid:
+        refusal = unsound_feature(f) if state.valid else None
+        if refusal is not None:
+            self.refused_states += 1
+            self.last_refusal = refusal
+        if not state.valid or refusal is not None:
             self.safety_stops += 1
             agent.abandon()
             return DriverCommand(*STOP, safety_stop=True)

@@ -134,7 +134,9 @@ class LearnerNode(Node):
         decision = self.driver.on_state(state)
         self._guarded('command and status', self._publish, msg, state, decision)
         if decision.safety_stop:
-            self.get_logger().warning('world state stale or invalid: stopping the robot',
+            why = (f'refused ({self.driver.last_refusal})' if msg.valid
+                   else 'stale or invalid')
+            self.get_logger().warning(f'world state {why}: stopping the robot',
                                       throttle_duration_sec=2.0)
         if self.driver.finished_count > finished:
             done = self.driver.last
@@ -167,8 +169,10 @@ class LearnerNode(Node):
             random_selection=a.config.random_selection,
             skill_epsilon=a.config.skill_params.epsilon,
             selection_epsilon=a.config.selection_params.epsilon,
-            refused_updates=to_uint(a.refused_updates, 64))
-        if state.valid:
+            refused_updates=to_uint(a.refused_updates, 64),
+            refused_states=to_uint(self.driver.refused_states, 64),
+            publish_failures=to_uint(self.publish_failures, 64))
+        if not decision.safety_stop:
             status.selector_q = [float(q) for q in a.selector_values(state.features)]
         self._status.publish(status)
 
