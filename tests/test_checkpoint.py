@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import signal
+import stat
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -133,3 +137,100 @@ def test_a_kill_during_saving_leaves_a_complete_checkpoint(tmp_path: Path) -> No
         assert np.all(agent.selector.weights == agent.episodes)
     save(agent, path)  # the next save clears what the killed ones left
     assert sorted(p.name for p in tmp_path.iterdir()) == ['ck.npz', 'ck.npz.prev']
+
+
+def _craft(path: Path, change: Callable[[dict, dict[str, np.ndarray]], None]) -> None:
+    """Rewrite a saved checkpoint with ``change`` applied to its metadata and arrays."""
+    with np.load(path) as data:
+        arrays = {name: data[name] for name in data.files}
+    meta = json.loads(arrays.pop('meta').tobytes().decode())
+    change(meta, arrays)
+    arrays['meta'] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    with path.open('wb') as out:
+        np.savez(out, **arrays)
+
+
+def _set(keys: str, value: object) -> Callable[[dict, dict], None]:
+    def change(meta: dict, _: dict) -> None:
+        *parents, last = keys.split('.')
+        for key in parents:
+            meta = meta[key]
+        meta[last] = value
+    return change
+
+
+def _weights(name: str, make: Callable[[np.ndarray], np.ndarray]) -> Callable[[dict, dict], None]:
+    def change(_: dict, arrays: dict[str, np.ndarray]) -> None:
+        arrays[name] = make(arrays[name])
+    return change
+
+
+CRAFTED = {
+    'config.skill_params': _set('config.skill_params.trace_cutoff', '0.01'),
+    'config.selection_params': _set('config.selection_params.alpha', 7.0),
+    'config.interrupt_margin': _set('config.interrupt_margin', '10'),
+    'config.learn_skills': _set('config.learn_skills', 'yes'),
+    'config.selection_step_reward': _set('config.selection_step_reward', 1e308),
+    'complex128': _weights('selector', lambda w: w.astype(np.complex128) + 1j),
+    'skill_shootGoal holds weights beyond': _weights('skill_shootGoal', lambda w: w + 1e308),
+    'owning_choices.shootGoal': _set('owning_choices', {'shootGoal': 'many'}),
+    "'kickHarder'": _set('owning_choices', {'kickHarder': 3}),
+    'episodes': _set('episodes', 10**30),
+    'total_steps': _set('total_steps', -1),
+    'skills.turnBall.steps': _set('skills.turnBall.steps', 2.5),
+    'rng': _set('rng', {'bit_generator': 'PCG64', 'state': 'x'}),
+}
+
+
+@pytest.mark.parametrize('field', list(CRAFTED))
+def test_a_crafted_checkpoint_is_refused_naming_the_field(tmp_path: Path, field: str) -> None:
+    path = tmp_path / 'ck.npz'
+    save(trained(episodes=1)[0], path)
+    _craft(path, CRAFTED[field])
+    fresh = HierarchicalAgent(seed=3)
+    before = fresh.selector.weights.copy()
+    with pytest.raises(CheckpointError, match=re.escape(field)) as refused:
+        load(fresh, path)
+    assert str(path) in str(refused.value)
+    assert np.array_equal(fresh.selector.weights, before) and fresh.episodes == 0
+
+
+def test_a_save_cut_short_never_leaves_prev_the_same_file_as_the_checkpoint(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A kill before each of a save's renames in turn (the first, or all but the last)."""
+    path, agent = tmp_path / 'ck.npz', HierarchicalAgent(seed=1)
+    for generation in range(2):
+        agent.episodes = generation
+        save(agent, path)
+    real_replace = os.replace
+    for done in (0, 1):
+        calls = []
+
+        def replace(src: str, dst: str, calls: list = calls, done: int = done) -> None:
+            if len(calls) == done:
+                raise KeyboardInterrupt  # stands for the kill
+            calls.append(dst)
+            real_replace(src, dst)
+
+        agent.episodes = 2 + done
+        monkeypatch.setattr(checkpoint.os, 'replace', replace)
+        with pytest.raises(KeyboardInterrupt):
+            save(agent, path)
+        monkeypatch.setattr(checkpoint.os, 'replace', real_replace)
+        assert not path.samefile(previous_path(path))
+        newest, before = HierarchicalAgent(), HierarchicalAgent()
+        load(newest, path)
+        load(before, previous_path(path))
+        assert newest.episodes > before.episodes
+        save(agent, path)  # a whole save puts things right again
+
+
+def test_a_checkpoint_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
+    old = os.umask(0o027)
+    try:
+        path = save(HierarchicalAgent(), tmp_path / 'ck.npz')
+        save(HierarchicalAgent(), path)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+    assert stat.S_IMODE(previous_path(path).stat().st_mode) == 0o640

@@ -4,9 +4,11 @@ A checkpoint is one ``.npz`` file: the selector's and every skill's weights, the
 (episodes, decision cycles, actions per skill, choices while owning the ball), the random
 generator's state, the learning configuration, and a format version. Saving writes a temporary
 file in the same directory, fsyncs it, keeps the previous checkpoint as ``<name>.prev`` and
-renames the new one into place, so a kill at any moment leaves a complete checkpoint behind.
-A corrupt or incompatible file is refused with a clear error naming it; the previous one is
-loaded instead only when asked (``fallback=True``).
+renames the new one into place, so a kill at any moment leaves a complete checkpoint behind
+(and ``.prev`` never the same file as it). Files get the mode the umask gives, like any other.
+A corrupt, incompatible or crafted file is refused with a clear error naming it and the field
+that is wrong (every field's type, shape and range is checked before anything is applied); the
+previous one is loaded instead only when asked (``fallback=True``).
 """
 
 from __future__ import annotations
@@ -33,6 +35,15 @@ mean something else and cannot be carried over)."""
 _CONFIG_KEYS = ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',
                 'interrupt_margin', 'selection_step_reward', 'bootstrap_timeouts')
 """The agent's switches and settings a checkpoint keeps, beside the learning parameters."""
+
+
+WEIGHT_LIMIT = 1e6
+"""No weight of a sane learner comes near this: returns are bounded by an episode's cycles and
+the goal rewards (|return| < 1e4), and a weight is a share of one."""
+COUNTER_LIMIT = 2**63 - 1
+"""Counters (episodes, cycles, executions) fit a signed 64-bit integer."""
+_CONFIG_RANGES = {'interrupt_margin': (0.0, 1e3), 'selection_step_reward': (-1e3, 1e3)}
+"""Ranges of the numeric settings in _CONFIG_KEYS; the others are switches (bool)."""
 
 
 class CheckpointError(Exception):
@@ -78,14 +89,19 @@ def save(agent: HierarchicalAgent, path: str | Path) -> Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     prev_tmp = f'{tmp}.prev'
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; a checkpoint is an ordinary file
         with os.fdopen(fd, 'wb') as out:
             np.savez(out, **arrays)
             out.flush()
             os.fsync(out.fileno())
-        if path.exists():
+        # The old checkpoint gets a second name first and becomes .prev only once the new one
+        # is in place: a kill in between leaves the new one and the generation before as .prev.
+        old = path.exists()
+        if old:
             os.link(path, prev_tmp)
-            os.replace(prev_tmp, previous_path(path))
         os.replace(tmp, path)
+        if old:
+            os.replace(prev_tmp, previous_path(path))
         dir_fd = os.open(path.parent, os.O_RDONLY)
         try:
             os.fsync(dir_fd)
@@ -98,6 +114,13 @@ def save(agent: HierarchicalAgent, path: str | Path) -> Path:
             if os.path.exists(leftover):
                 os.unlink(leftover)
     return path
+
+
+def _umask() -> int:
+    """The process's file-creation mask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _read(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
@@ -125,32 +148,97 @@ def _read(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
     return meta, arrays
 
 
-def _check(path: Path, agent: HierarchicalAgent, meta: dict,
-           arrays: dict[str, np.ndarray]) -> None:
-    """Refuse a checkpoint whose shapes or values do not fit the agent."""
+def _fail(path: Path, where: str, value: object, expected: str) -> CheckpointError:
+    return CheckpointError(f'{path}: {where} is {value!r:.80}, expected {expected}')
+
+
+def _counter(path: Path, where: str, value: object) -> None:
+    """Refuse a counter that is not an integer in [0, COUNTER_LIMIT]."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= COUNTER_LIMIT:
+        raise _fail(path, where, value, f'an integer in [0, {COUNTER_LIMIT}]')
+
+
+def _check_weights(path: Path, agent: HierarchicalAgent, arrays: dict[str, np.ndarray]) -> None:
+    """Refuse weight tables that are missing, misshapen, not real floats or absurd."""
     expected = {'selector': agent.selector.weights.shape}
     expected.update({f'skill_{n}': r.learner.weights.shape for n, r in agent.skills.items()})
     missing = sorted(set(expected) - set(arrays))
     if missing:
         raise CheckpointError(f'{path}: lacks {", ".join(missing)}')
     for name, shape in expected.items():
-        if arrays[name].shape != shape:
-            raise CheckpointError(f'{path}: {name} has weights of shape {arrays[name].shape}, '
+        weights = arrays[name]
+        if weights.shape != shape:
+            raise CheckpointError(f'{path}: {name} has weights of shape {weights.shape}, '
                                   f'this learner has {shape}')
-        if not np.all(np.isfinite(arrays[name])):
+        if weights.dtype.kind != 'f':
+            raise CheckpointError(f'{path}: {name} holds {weights.dtype} weights, expected '
+                                  'real floats')
+        if not np.all(np.isfinite(weights)):
             raise CheckpointError(f'{path}: {name} holds NaN or infinite weights')
-    for key in ('episodes', 'total_steps'):
-        if not isinstance(meta.get(key), int) or meta[key] < 0:
-            raise CheckpointError(f'{path}: bad counter {key}={meta.get(key)!r}')
-    # Everything _apply reads must be there and usable, so that a load is all or nothing.
-    config = meta['config']
-    LearningParams(**config['skill_params'])
-    LearningParams(**config['selection_params'])
+        if np.any(np.abs(weights) > WEIGHT_LIMIT):
+            raise CheckpointError(f'{path}: {name} holds weights beyond +-{WEIGHT_LIMIT:g} '
+                                  f'(largest {np.abs(weights).max():g})')
+
+
+def _check_config(path: Path, config: object) -> None:
+    """Refuse learning parameters and settings of the wrong type or outside their range."""
+    if not isinstance(config, dict):
+        raise _fail(path, 'config', config, 'a mapping')
+    for key in ('skill_params', 'selection_params'):
+        params = config.get(key)
+        if not isinstance(params, dict):
+            raise _fail(path, f'config.{key}', params, 'a mapping')
+        try:
+            LearningParams(**params)
+        except (TypeError, ValueError) as exc:
+            raise CheckpointError(f'{path}: config.{key}: {exc}') from None
     for key in _CONFIG_KEYS:
-        config[key]
-    np.random.PCG64().state = meta['rng']
-    if not isinstance(meta['skills'], dict) or not isinstance(meta['selector'], dict):
+        value = config.get(key)
+        if key in _CONFIG_RANGES:
+            low, high = _CONFIG_RANGES[key]
+            if (isinstance(value, bool) or not isinstance(value, int | float)
+                    or not low <= value <= high):
+                raise _fail(path, f'config.{key}', value, f'a number in [{low:g}, {high:g}]')
+        elif not isinstance(value, bool):
+            raise _fail(path, f'config.{key}', value, 'true or false')
+
+
+def _check_counters(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
+    """Refuse counters of the agent, its skills and its selector that are not sane integers."""
+    for key in ('episodes', 'total_steps'):
+        _counter(path, key, meta.get(key))
+    skills, selector = meta.get('skills'), meta.get('selector')
+    if not isinstance(skills, dict) or not isinstance(selector, dict):
         raise CheckpointError(f'{path}: bad skill or selector metadata')
+    _counter(path, 'selector.refused', selector.get('refused', 0))
+    for name in agent.skills:
+        info = skills.get(name, {})
+        if not isinstance(info, dict):
+            raise _fail(path, f'skills.{name}', info, 'a mapping')
+        for key in ('steps', 'refused'):
+            _counter(path, f'skills.{name}.{key}', info.get(key, 0))
+    choices = meta.get('owning_choices', {})
+    if not isinstance(choices, dict):
+        raise _fail(path, 'owning_choices', choices, 'a mapping')
+    for name, count in choices.items():
+        if name not in agent.skills:
+            raise _fail(path, 'owning_choices', name, 'a skill name')
+        _counter(path, f'owning_choices.{name}', count)
+
+
+def _check(path: Path, agent: HierarchicalAgent, meta: dict,
+           arrays: dict[str, np.ndarray]) -> None:
+    """Refuse a checkpoint whose shapes, types or values do not fit the agent.
+
+    Everything _apply reads is checked here, so that a load is all or nothing.
+    """
+    _check_weights(path, agent, arrays)
+    _check_counters(path, agent, meta)
+    _check_config(path, meta.get('config'))
+    try:
+        np.random.PCG64().state = meta['rng']
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CheckpointError(f'{path}: rng is not a PCG64 generator state ({exc})') from None
 
 
 def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray]) -> None:

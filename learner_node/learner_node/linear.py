@@ -35,10 +35,11 @@ class LearningParams:
     """Traces below this are dropped."""
 
     def __post_init__(self) -> None:
-        for name in ('alpha', 'gamma', 'lam', 'epsilon'):
+        for name in ('alpha', 'gamma', 'lam', 'epsilon', 'trace_cutoff'):
             value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
-                raise ValueError(f'{name} must be in [0, 1], got {value}')
+            if (isinstance(value, bool) or not isinstance(value, int | float)
+                    or not (math.isfinite(value) and 0.0 <= value <= 1.0)):
+                raise ValueError(f'{name} must be a number in [0, 1], got {value!r}')
         if self.alpha == 0.0:
             raise ValueError('alpha must be positive')
 
