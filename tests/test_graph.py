@@ -84,6 +84,9 @@ def test_param_get_set_changes_a_running_node(
     refused = ros2(ros_env, 'param', 'set', '/sim_node', 'real_time_factor', '50.0')
     assert refused.returncode == 1 and 'Setting parameter failed' in refused.stderr
     assert 'out of range' in refused.stderr
+    huge = ros2(ros_env, 'param', 'set', '/sim_node', 'episode_timeout', '9' * 20)
+    assert (huge.returncode, huge.stderr) == (
+        1, f'Setting parameter failed: {"9" * 20} does not fit a 64-bit integer\n')
     read_only = ros2(ros_env, 'param', 'set', '/sim_node', 'seed', '4')
     assert read_only.returncode == 1 and 'read-only' in read_only.stderr
     listing = ros2(ros_env, 'param', 'list', '/sim_node').stdout.split('\n')

@@ -2,18 +2,44 @@
 
 Parameters are declared with a description and, for numbers, a range that rclpy enforces on
 ``ros2 param set``. ``run_node`` is the Jazzy main loop: spin until Ctrl-C or SIGTERM, then
-destroy the node and shut down, exiting 0.
+destroy the node and shut down, exiting 0. Before that it answers ``--help`` with the node's
+parameters, refuses arguments it does not know, and turns a parameter override that does not
+fit (``-p seed:=notanint``, a value outside the range) into one line naming it, exit 2.
 """
 
 from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
+
+USAGE_ERROR = 2
+"""Exit status of a node started with arguments or parameter values it cannot use."""
+
+
+@dataclass(frozen=True)
+class Declared:
+    """One declared parameter, as ``--help`` lists it."""
+
+    name: str
+    default: bool | int | float | str
+    description: str
+    low: float | None
+    high: float | None
+    read_only: bool
+
+
+_declared: list[Declared] = []
+"""Parameters in the order the running process declared them (for ``--help``)."""
 
 
 def declare(node: Node, name: str, default: bool | int | float | str, description: str, *,
@@ -29,18 +55,64 @@ def declare(node: Node, name: str, default: bool | int | float | str, descriptio
         else:
             descriptor.floating_point_range = [
                 FloatingPointRange(from_value=float(low), to_value=float(high))]
+    _declared.append(Declared(name, default, description, low, high, read_only))
     return node.declare_parameter(name, default, descriptor).value
+
+
+def parameter_help(declared: Sequence[Declared]) -> str:
+    """The ``--help`` text: one entry per parameter with its type, default, range and meaning."""
+    lines = ['parameters (set with --ros-args -p name:=value):']
+    for d in declared:
+        bounds = f', in [{d.low:g}, {d.high:g}]' if d.low is not None else ''
+        fixed = ', read-only' if d.read_only else ''
+        lines.append(f'  {d.name} ({type(d.default).__name__}, default {d.default!r}'
+                     f'{bounds}{fixed})\n      {d.description}')
+    return '\n'.join(lines)
+
+
+def _help(make_node: Callable[[], Node], program: str) -> int:
+    """Build the node (its defaults only), list its parameters, and go without spinning."""
+    _declared.clear()
+    rclpy.init(args=[program, '--ros-args', '--log-level', 'fatal'])  # nothing runs: no logs
+    node = None
+    try:
+        node = make_node()
+    except (SystemExit, OSError, ParameterException) as exc:
+        if not _declared:
+            print(f'{program}: cannot list the parameters: {exc}', file=sys.stderr)
+            return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    print(f'usage: {program} [--help] [--ros-args ...]\n\n{parameter_help(_declared)}')
+    return 0
 
 
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Initialise rclpy, build the node, spin until Ctrl-C/SIGTERM, clean up; exit status 0."""
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    args = list(args) if args is not None else list(sys.argv)
+    program = Path(args[0]).name if args else 'node'
+    own = remove_ros_args(args=args)[1:]
+    if '-h' in own or '--help' in own:
+        return _help(make_node, program)
+    if own:
+        print(f'{program}: unknown arguments {" ".join(own)} (parameters go after --ros-args '
+              '-p name:=value; see --help)', file=sys.stderr)
+        return USAGE_ERROR
+    rclpy.init(args=args)
     node = None
     try:
         node = make_node()
         rclpy.spin(node)
+    except ParameterException as exc:
+        print(f'{program}: {exc}', file=sys.stderr)
+        return USAGE_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except rclpy_implementation.RCLError:
+        if rclpy.ok():  # an RCL failure while running is real; during shutdown it is not
+            raise
     finally:
         if node is not None:
             node.destroy_node()

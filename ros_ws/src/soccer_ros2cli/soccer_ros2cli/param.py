@@ -23,6 +23,8 @@ _LABELS = {
     ParameterType.PARAMETER_STRING_ARRAY: ('String values are:', 'string_array_value'),
 }
 
+INT64_MIN, INT64_MAX = -2**63, 2**63 - 1
+"""An integer parameter is a 64-bit signed integer (rcl_interfaces/ParameterValue)."""
 HELP = 'Various param related sub-commands'
 """What ``ros2 -h`` says of this command."""
 
@@ -105,8 +107,14 @@ def _get(cli: CliNode, node_name: str, args: argparse.Namespace) -> int:
 
 
 def _set(cli: CliNode, node_name: str, args: argparse.Namespace) -> int:
-    parameter = Parameter(name=args.parameter_name,
-                          value=get_parameter_value(string_value=args.value))
+    value = get_parameter_value(string_value=args.value)
+    integers = ([value.integer_value] if value.type == ParameterType.PARAMETER_INTEGER
+                else list(value.integer_array_value))
+    if any(not INT64_MIN <= i <= INT64_MAX for i in integers):
+        print(f'Setting parameter failed: {args.value} does not fit a 64-bit integer',
+              file=sys.stderr)
+        return 1
+    parameter = Parameter(name=args.parameter_name, value=value)
     response = _call(cli, SetParameters, node_name, 'set_parameters',
                      SetParameters.Request(parameters=[parameter]), args.timeout)
     if response is None:
