@@ -22,7 +22,11 @@ def test_pretrain_then_play_with_the_checkpoint(tmp_path: Path) -> None:
     pre = train('--skill', 'approachBall', '--episodes', '60', '--checkpoint', str(checkpoint),
                 '--collisions')
     assert pre.returncode == 0, pre.stderr
-    assert 'approachBall: success' in pre.stdout and checkpoint.is_file()
+    assert checkpoint.is_file()
+    # 60 executions, fewer than the window of 100: the rate says over how many it is.
+    rate = re.search(r'approachBall: success [\d.]+ % of the last (\d+) judged executions'
+                     r'(?:, (\d+) more cut by the time limit)?\n', pre.stdout)
+    assert rate and int(rate[1]) + int(rate[2] or 0) == 60, pre.stdout
     assert re.search(r'approachBall: [\d,]+ tiles seen in a table of 16,384, hash collision '
                      r'rate [\d.]+ %', pre.stdout)
     game = train('--scenario', 'goalkeeper', '--episodes', '4', '--seed', '2',

@@ -13,7 +13,7 @@ import argparse
 import csv
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -240,9 +240,29 @@ def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
     return results
 
 
+RATE_WINDOW = 100
+"""Pre-training reports each skill's success over this many of its last executions."""
+
+
+@dataclass(frozen=True)
+class SuccessRate:
+    """Successes among a skill's last executions that were judged (a cut one is not)."""
+
+    successes: int
+    judged: int
+    cut: int
+
+    def __str__(self) -> str:
+        if not self.judged:
+            return f'no execution judged ({self.cut} cut by the time limit)'
+        cut = f', {self.cut} more cut by the time limit' if self.cut else ''
+        return (f'{100 * self.successes / self.judged:.1f} % of the last {self.judged} '
+                f'judged executions{cut}')
+
+
 def pretrain(agent: HierarchicalAgent, world: World, names: list[str], executions: int,
-             show: bool = True) -> dict[str, float]:
-    """Pre-train skills alone in their scenarios; each skill's success rate over the last 100.
+             show: bool = True) -> dict[str, SuccessRate]:
+    """Pre-train skills alone in their scenarios; each skill's success over its last 100.
 
     ``executions`` per skill, times the skill's ``pretrain_factor``.
     """
@@ -250,13 +270,14 @@ def pretrain(agent: HierarchicalAgent, world: World, names: list[str], execution
     for name in names:
         budget = executions * SKILLS[name].pretrain_factor
         bar = ProgressBar(budget, f'{name:13s}', show)
-        recent: list[str] = []
+        recent: deque[str] = deque(maxlen=RATE_WINDOW)
         for i in range(budget):
-            recent = [*recent[-99:], run_skill(world, agent, name)]
-            judged = [o for o in recent if o != 'cut']
-            rate = sum(o == 'success' for o in judged) / max(1, len(judged))
+            recent.append(run_skill(world, agent, name))
+            judged = len(recent) - recent.count('cut')
+            rate = recent.count('success') / max(1, judged)
             bar.update(i + 1, f'success {100 * rate:5.1f} %')
-        rates[name] = rate
+        rates[name] = SuccessRate(recent.count('success'), len(recent) - recent.count('cut'),
+                                  recent.count('cut'))
     return rates
 
 
@@ -323,7 +344,7 @@ def main(argv: list[str] | None = None) -> int:
         names = list(SKILL_NAMES) if args.skill == 'all' else [args.skill]
         rates = pretrain(agent, world, names, args.episodes, show=not args.quiet)
         for name, rate in rates.items():
-            print(f'{name}: success {100 * rate:.1f} % over the last 100 executions')
+            print(f'{name}: success {rate}')
     else:
         bar = ProgressBar(args.episodes, args.scenario, not args.quiet)
         rows: list[list] = []

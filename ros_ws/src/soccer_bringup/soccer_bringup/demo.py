@@ -68,8 +68,8 @@ def _pretrain(checkpoint: Path, seed: int, executions: int) -> None:
     agent = HierarchicalAgent(seed=seed)
     rates = pretrain(agent, World(seed=seed), list(SKILL_NAMES), executions, show=True)
     save(agent, checkpoint)
-    print('demo: skill success over the last 100 executions: '
-          + ', '.join(f'{name} {100 * rate:.0f} %' for name, rate in rates.items()), flush=True)
+    for name, rate in rates.items():
+        print(f'demo: {name} success {rate}', flush=True)
 
 
 def _parser() -> argparse.ArgumentParser:
