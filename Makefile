@@ -8,8 +8,10 @@ ROS2 := $(VENV)/bin/ros2
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # Extra pytest arguments, e.g. `make test PYTEST_ARGS='-m "not slow"'`.
 PYTEST_ARGS ?=
+# Minutes the soak runs the realtime graph, e.g. `make soak MINUTES=60`.
+MINUTES ?= 10
 
-.PHONY: setup demo test lint bench lock clean
+.PHONY: setup demo test lint bench soak lock clean
 
 setup:
 	@$(PYTHON) tools/bootstrap.py
@@ -28,6 +30,9 @@ bench: setup
 	$(ROS2) run learner_node bench
 	$(ROS2) run soccer_bringup bench
 	$(ROS2) run soccer_bringup bag_bench
+
+soak: setup
+	$(ROS2) run soccer_bringup soak --minutes $(MINUTES)
 
 lock:
 	@$(PYTHON) tools/bootstrap.py --lock

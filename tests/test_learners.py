@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium
 import numpy as np
 import pytest
 
+from learner_node.hierarchy import HierarchicalAgent
 from learner_node.linear import LearningParams, SarsaLambda, SmdpQLambda
 from learner_node.tilecoding import Dimension, TileCoder
 
@@ -197,3 +200,20 @@ def test_parameters_are_checked() -> None:
         LearningParams(epsilon=1.5)
     with pytest.raises(ValueError, match='alpha'):
         LearningParams(alpha=0.0)
+
+
+def _resident_mb() -> float:
+    return int(Path('/proc/self/statm').read_text().split()[1]) * 4096 / 1e6
+
+
+def test_the_learners_memory_is_resident_from_the_start_and_bounded() -> None:
+    """Filling every weight and trace adds no memory: the bound is known at construction."""
+    agent = HierarchicalAgent(seed=1)
+    learners = [agent.selector] + [r.learner for r in agent.skills.values()]
+    tables = sum(lrn.weights.nbytes + lrn.traces._value.nbytes for lrn in learners) / 1e6
+    before = _resident_mb()
+    for lrn in learners:
+        lrn.weights[:] = 1.0
+        lrn.traces._value[:] = 1.0
+    assert tables > 30.0  # what the tables take (34.6 MB today)
+    assert _resident_mb() - before < 0.1 * tables

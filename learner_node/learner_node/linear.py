@@ -53,7 +53,9 @@ class LinearLearner:
         self.n_actions = n_actions
         self.params = params
         self.rng = rng
-        self.weights = np.zeros((n_actions, coder.size))
+        # Written, not just allocated (np.zeros's pages stay virtual until touched): the table
+        # is resident from the start, so the learner's memory is known then and stays flat.
+        self.weights = np.full((n_actions, coder.size), 0.0)
         self.traces = SparseTraces(n_actions * coder.size, params.trace_cutoff)
         self.learning = True
         """When False, actions are still chosen, but no weight changes."""

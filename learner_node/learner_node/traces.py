@@ -19,7 +19,7 @@ class SparseTraces:
 
     def __init__(self, size: int, cutoff: float = DEFAULT_CUTOFF) -> None:
         self.cutoff = cutoff
-        self._value = np.zeros(size)
+        self._value = np.full(size, 0.0)  # resident from the start, as the weights
         self.keys = np.empty(0, dtype=np.int64)
         """The eligible flat indices, each once."""
 

@@ -26,6 +26,7 @@ setup(
             'bench = soccer_bringup.bench:main',
             'render_bag = soccer_bringup.render_bag:main',
             'bag_bench = soccer_bringup.bag_bench:main',
+            'soak = soccer_bringup.soak:main',
         ],
     },
 )

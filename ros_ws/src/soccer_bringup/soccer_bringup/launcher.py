@@ -48,7 +48,8 @@ class Launcher:
     def __init__(self, options: GraphOptions, env: dict[str, str] | None = None,
                  out: TextIO | None = sys.stdout, colour: bool | None = None) -> None:
         self.options = options
-        self.env = apply_graph_defaults(dict(os.environ if env is None else env))
+        self.env = dict(os.environ if env is None else env)
+        apply_graph_defaults(self.env)
         self.out = out
         self.colour = colour
         self.children: list[Child] = []
