@@ -1,11 +1,16 @@
-"""The four nodes answer --help, refuse unknown arguments and bad parameter values in one line."""
+"""The four nodes answer --help, refuse bad arguments in one line, and end cleanly on Ctrl-C."""
 
 from __future__ import annotations
 
+import socket
 import subprocess
+import time
+from collections.abc import Callable
 
 import pytest
-from conftest import ROS2
+from conftest import ROS2, wait_until
+
+from soccer_bringup.processes import Child
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -44,3 +49,29 @@ def test_unknown_arguments_and_bad_parameters_are_one_line_errors(
     assert bad.returncode == 2, bad.stderr
     assert 'Traceback' not in bad.stderr and bad.stderr.startswith(f'{executable}: ')
     assert parameter in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
+
+
+READY = {'sim_node': 'simulating', 'worldmodel_node': 'following source',
+         'learner_node': 'learning:', 'robot_bridge': 'bridging'}
+
+
+@pytest.mark.parametrize(('package', 'executable', 'times'),
+                         [(p, e, 5 if p == 'robot_bridge' else 1) for p, e in NODES])
+def test_ctrl_c_ends_every_node_cleanly(package: str, executable: str, times: int,
+                                        spawn: Callable[..., Child]) -> None:
+    """SIGINT at any moment of spinning: exit 0, no traceback (it once raced in rclpy.spin)."""
+    for attempt in range(times):
+        ports = ['--ros-args', '-p', f'local_port:={_free_udp_port()}',
+                 '-p', f'robot_port:={_free_udp_port()}'] if package == 'robot_bridge' else []
+        node = spawn(f'{executable}{attempt}', ROS2, 'run', package, executable, *ports)
+        assert wait_until(lambda node=node: READY[package] in node.output(), 30.0), (
+            node.output())
+        time.sleep(0.1 * attempt)  # a different moment of the spin each time
+        assert node.stop() == 0, node.output()
+        assert 'Traceback' not in node.output() and 'RCLError' not in node.output()
