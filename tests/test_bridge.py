@@ -6,6 +6,7 @@ import re
 import socket
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -113,6 +114,78 @@ def test_the_live_bridge_drops_100000_bad_datagrams_and_keeps_publishing(
     finally:
         robot.close()
         stranger.close()
+
+
+def send_at_10_hz(listener: Listener, robot: socket.socket, target: tuple[str, int],
+                  datagrams: list[bytes]) -> None:
+    """Send datagrams 0.1 s apart, as a robot does, spinning the listener meanwhile."""
+    for data in datagrams:
+        robot.sendto(data, target)
+        listener.spin_until(lambda: False, 0.1)
+
+
+def test_the_bridge_refuses_absurd_values_counts_them_and_publishes_none(
+        spawn: Callable[..., Child], listener: Listener, ports: tuple[int, int]) -> None:
+    diagnostics: list[DiagnosticArray] = []
+    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 50)
+    robot = robot_socket(ports[1])
+    start_bridge(spawn, ports)
+    world = World(seed=4)
+    models = [reset(world, 'goalkeeper', EpisodeEnd.NONE)]
+    models += [world.step(0.3, 0.1, False) for _ in range(9)]
+    models[3] = replace(models[3], x=1e308)  # finite, and 1e308 m from the field
+    models[6] = replace(models[6], omega=-1e308)
+    try:
+        assert listener.spin_until(lambda: listener.node.count_publishers('/world_model') >= 1,
+                                   20.0)
+        listener.spin_until(lambda: False, 1.0)
+        send_at_10_hz(listener, robot, ('127.0.0.1', ports[0]),
+                      [encode_world_model(m, i + 1) for i, m in enumerate(models)])
+        assert listener.spin_until(lambda: int(link_values(diagnostics).get('received', 0))
+                                   >= len(models), 5.0)
+        listener.spin_until(lambda: False, 0.5)
+        values = link_values(diagnostics)
+        assert (values['accepted'], values['dropped_out_of_field'],
+                values['dropped_bad_value']) == (str(len(models) - 2), '1', '1'), values
+        good = [m.cycle for i, m in enumerate(models) if i not in (3, 6)]
+        assert [m.cycle for m in listener.models] == good
+        assert all(abs(m.x) < 5.0 and abs(m.omega) < 10.0 for m in listener.models)
+    finally:
+        robot.close()
+
+
+def test_forged_sequence_jumps_cost_the_live_bridge_no_genuine_world_model(
+        spawn: Callable[..., Child], listener: Listener, ports: tuple[int, int]) -> None:
+    """A forged datagram far ahead every 0.5 s: the link stays up and its loss honest."""
+    diagnostics: list[DiagnosticArray] = []
+    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 50)
+    robot = robot_socket(ports[1])
+    start_bridge(spawn, ports)
+    world = World(seed=5)
+    genuine = [reset(world, 'goalkeeper', EpisodeEnd.NONE)]
+    genuine += [world.step(0.3, 0.0, False) for _ in range(29)]
+    datagrams = []
+    for k, model in enumerate(genuine, start=1):
+        datagrams.append(encode_world_model(model, k))
+        if k % 5 == 0:  # a world model of its own, numbered 2^30 ahead of the robot's
+            forged = replace(model, cycle=10**6 + k, x=-model.x)
+            datagrams.append(encode_world_model(forged, k + 2**30))
+    try:
+        assert listener.spin_until(lambda: listener.node.count_publishers('/world_model') >= 1,
+                                   20.0)
+        listener.spin_until(lambda: False, 1.0)
+        send_at_10_hz(listener, robot, ('127.0.0.1', ports[0]), datagrams)
+        assert listener.spin_until(lambda: int(link_values(diagnostics).get('received', 0))
+                                   >= len(datagrams), 5.0)
+        listener.spin_until(lambda: False, 0.5)
+        values = link_values(diagnostics)
+        forged_count = len(datagrams) - len(genuine)
+        assert (values['accepted'], values['dropped_sequence_jump'], values['lost'],
+                values['loss_percent']) == (str(len(genuine)), str(forged_count), '0',
+                                            '0.00'), values
+        assert [m.cycle for m in listener.models] == [m.cycle for m in genuine]
+    finally:
+        robot.close()
 
 
 def test_the_command_watchdog_sends_stops_and_foreign_commands_stay_out(

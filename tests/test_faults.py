@@ -1,8 +1,8 @@
 """Fault injection on the running graph: restarted sources, and what would kill a node.
 
 Each test injects one fault a real deployment meets (a simulator restarted, a robot rebooted,
-input that makes counters run backwards) and checks that the graph carries on: world states
-resume, the learner keeps its weights and counters, no process dies.
+input that makes counters run backwards, absurd values) and checks that the graph carries on:
+world states resume, the learner keeps its weights and counters, no process dies.
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ from collections import Counter
 from collections.abc import Callable
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
 from test_learner_graph import start_graph
+from test_processing import FLOAT_FIELDS, absurd_models, model
 
 from learner_node.driver import EpisodeSummary as Summary
 from learner_node.msgconv import summary_to_msg
@@ -99,3 +101,41 @@ def test_counters_beyond_a_field_are_clamped_into_the_message() -> None:
     assert (message.episode, message.steps, message.goals_for, message.goals_against) == (
         2**32 - 1, 2**32 - 1, 0, 2**32 - 1)
     assert max(message.skill_executions) == 2**32 - 1
+
+
+def test_no_absurd_world_model_reaches_the_learner(spawn: Callable[..., Child],
+                                                   watcher: Watcher) -> None:
+    """Every field in turn set absurd (as far as a message can carry it): each one refused."""
+    states: list[WorldState] = []
+    rejected: list[int] = []
+
+    def on_diagnostics(array: DiagnosticArray) -> None:
+        for status in array.status:
+            if status.name == 'worldmodel_node: input':
+                rejected.append(sum(int(kv.value) for kv in status.values
+                                    if kv.key.startswith('rejected_')))
+
+    watcher.node.create_subscription(WorldState, WORLD_STATE, states.append, STREAM_QOS)
+    watcher.node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+    injector = watcher.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+    procs = start_graph(spawn, watcher, None, [], ['-p', 'diagnostics_period:=0.2'])
+    assert watcher.spin_until(lambda: injector.get_subscription_count() >= 1, 10.0)
+    # The floats and the opponent count: the stamp and the integers are a message's own types,
+    # which cannot carry such values at all.
+    carried = {*FLOAT_FIELDS, 'vx', 'vy', 'opponents'} - {'stamp'}
+    absurd = [(name, bad) for name, bad in absurd_models() if name.split('.')[-1] in carried]
+    assert len(absurd) >= 70
+    for i, (_, bad) in enumerate(absurd):
+        # Stamps and cycles rising, so that only the absurd field can refuse the model.
+        bad.stamp, bad.cycle = 2.0 + 0.01 * i, 10**6 + i
+    absurd = [world_model_to_msg(bad) for _, bad in absurd]
+    sound = [world_model_to_msg(model(stamp=1.0 + 0.1 * k, cycle=k)) for k in range(3)]
+    for msg in sound + absurd:
+        injector.publish(msg)
+        watcher.spin_until(lambda: False, 0.01)
+    assert watcher.spin_until(lambda: rejected and rejected[-1] >= len(absurd), 10.0), (
+        rejected[-1:], procs['worldmodel'].output()[-2000:])
+    assert rejected[-1] == len(absurd)
+    assert [s.cycle for s in states if s.valid] == [0, 1, 2]
+    assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
+    assert 'Traceback' not in procs['learner'].output() + procs['worldmodel'].output()

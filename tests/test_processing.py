@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from sim_node.scenarios import reset
+from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from soccer_interfaces.msg import WorldState
+from worldmodel_node import bounds
 from worldmodel_node import processing as p
 from worldmodel_node.features import compute_features
 from worldmodel_node.model import EpisodeEnd, Opponent, WorldModel
@@ -37,6 +39,9 @@ def test_event_bits_are_those_of_the_message() -> None:
     ({'x': 7.0}, p.OUT_OF_FIELD), ({'ball_y': -4.0}, p.OUT_OF_FIELD),
     ({'opponents': [Opponent(x=0.0, y=9.0)]}, p.OUT_OF_FIELD),
     ({'v': 100.0}, p.BAD_VALUE), ({'stamp': -1.0}, p.BAD_VALUE),
+    # Finite values whose sum overflows to infinity (a sum of them once decided finiteness).
+    ({'x': 1e308, 'y': 1e308}, p.OUT_OF_FIELD),
+    ({'opponents': [Opponent(x=1e308, vx=1e308)]}, p.OUT_OF_FIELD),
 ])
 def test_bad_world_models_are_rejected_with_a_counted_reason(bad: dict, reason: str) -> None:
     proc = p.WorldModelProcessor()
@@ -44,6 +49,86 @@ def test_bad_world_models_are_rejected_with_a_counted_reason(bad: dict, reason: 
     assert isinstance(result, p.Rejected) and result.reason == reason
     assert proc.rejections == {reason: 1}
     assert isinstance(proc.process(model(), now=0.0), p.WorldStateData)
+
+
+ABSURD = (math.nan, math.inf, -math.inf, 1e308, -1e308)
+"""What every field of a world model is set to in turn: none of it may pass."""
+FLOAT_FIELDS = ('stamp', 'x', 'y', 'theta', 'v', 'omega', 'ball_x', 'ball_y', 'ball_vx', 'ball_vy')
+_COUNTER_BITS = {'cycle': 64, 'episode': 32, 'goals_for': 16, 'goals_against': 16}
+_OPPONENT_FLOATS = ('x', 'y', 'theta', 'vx', 'vy')
+
+
+def absurd_models() -> list[tuple[str, WorldModel]]:
+    """(field, world model): a sound model with one field absurd, for every field in turn.
+
+    Floats get NaN, +-inf and +-1e308; counters and enums those, a wrong-signed value and the
+    first value beyond their message field; the second opponent's fields likewise.
+    """
+    def counter(bits: int) -> tuple[float, ...]:
+        return (*ABSURD, -1, 2**bits)
+
+    cases = [(name, {name: value}) for name in FLOAT_FIELDS for value in ABSURD]
+    cases += [(name, {name: value}) for name, bits in _COUNTER_BITS.items()
+              for value in counter(bits)]
+    cases += [('last_episode_end', {'last_episode_end': value}) for value in counter(8)]
+    cases += [(name, {name: value}) for name, value in (
+        ('theta', math.pi + 1e-3), ('theta', -math.pi - 1e-3),
+        ('omega', bounds.MAX_OMEGA + 0.1), ('v', -bounds.MAX_SPEED - 0.1))]
+    seen = Opponent(id=3, x=2.0, y=1.0)
+    for name in (*_OPPONENT_FLOATS, 'id', 'role'):
+        values = ABSURD if name in _OPPONENT_FLOATS else counter(8)
+        cases += [(f'opponents[1].{name}', {'opponents': [seen, replace(seen, **{name: v})]})
+                  for v in values]
+    cases.append(('opponents[1].theta', {'opponents': [seen, replace(seen, theta=4.0)]}))
+    cases.append(('opponents', {'opponents': [seen] * (bounds.MAX_OPPONENTS + 1)}))
+    return [(name, model(**{'opponents': [seen], **fields})) for name, fields in cases]
+
+
+def names(field: str, detail: str) -> bool:
+    """Whether ``detail`` names ``field`` itself (not ball_x for x, not opponents[1].x)."""
+    return re.search(rf'(?<![\w.]){re.escape(field)}(?![\w\[])', detail) is not None
+
+
+def test_every_field_has_a_bound_and_an_absurd_value_is_refused_naming_it() -> None:
+    assert p.validate(model(opponents=[Opponent(id=3, x=2.0, y=1.0)]), p.ProcessingConfig()) \
+        is None
+    cases = absurd_models()
+    covered = {name for name, _ in cases}
+    flags = {'source', 'stalled', 'ball_in_fingers', 'kick_ready', 'ball_visible'}
+    assert covered >= set(WorldModel.__dataclass_fields__) - flags  # nothing left out
+    assert covered >= {f'opponents[1].{name}' for name in Opponent.__dataclass_fields__}
+    for name, bad in cases:
+        problem = p.validate(bad, p.ProcessingConfig())
+        assert problem is not None, (name, bad)
+        assert problem.reason in (p.NON_FINITE, p.OUT_OF_FIELD, p.BAD_VALUE), problem
+        assert names(name, problem.detail), (name, problem)
+
+
+def test_headings_are_refused_beyond_pi_and_never_wrapped() -> None:
+    """+-pi and float32's pi (8.7e-8 rad beyond) pass unchanged; a hair more does not."""
+    config = p.ProcessingConfig()
+    float32_pi = float(np.float32(math.pi))
+    for theta in (math.pi, -math.pi, float32_pi, -float32_pi):
+        good = model(theta=theta, opponents=[Opponent(theta=theta)])
+        assert p.validate(good, config) is None and good.theta == theta
+    assert p.validate(model(theta=math.pi + 2 * bounds.ANGLE_TOLERANCE), config).reason == (
+        p.BAD_VALUE)
+    assert p.validate(model(omega=-bounds.MAX_OMEGA), config) is None
+
+
+def test_every_simulated_world_model_keeps_the_bounds() -> None:
+    """Random commands beyond the drive's limits, kicks and collisions in every scenario."""
+    rng = np.random.default_rng(0)
+    config = p.ProcessingConfig()
+    for seed in range(2):
+        world = World(seed=seed)
+        for name in SCENARIOS:
+            m = reset(world, name)
+            for _ in range(60):
+                assert p.validate(m, config) is None, (name, m)
+                m = world.step(rng.uniform(-3, 3), rng.uniform(-10, 10), rng.random() < 0.2)
+                if world.done is not None:
+                    m = reset(world, name, world.done)
 
 
 def test_an_unseen_ball_may_be_anywhere_and_a_goal_box_is_inside() -> None:

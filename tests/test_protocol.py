@@ -19,8 +19,10 @@ from robot_bridge.protocol import (
     HEADER,
     KIND_COMMAND,
     KIND_WORLD_MODEL,
+    MAX_GAP,
     MAX_OPPONENTS,
     REASONS,
+    RESYNC,
     ProtocolError,
     RobotCommand,
     SequenceFilter,
@@ -28,17 +30,25 @@ from robot_bridge.protocol import (
     encode_command,
     encode_world_model,
 )
+from worldmodel_node import bounds
+from worldmodel_node import processing as wm
 from worldmodel_node.model import EpisodeEnd, Opponent, OpponentRole, WorldModel
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# Values within the world-model bounds (worldmodel_node.bounds): what the decoder lets through.
+along, across = st.floats(-4.8, 4.8), st.floats(-2.8, 2.8)  # the field and its 0.3 m margin
+heading = st.floats(-math.pi, math.pi)
+speed = st.floats(-bounds.MAX_SPEED, bounds.MAX_SPEED)
+velocity = st.floats(-bounds.MAX_SPEED / 1.5, bounds.MAX_SPEED / 1.5)  # a component of one
 opponents = st.builds(Opponent, id=st.integers(0, 255), role=st.sampled_from(OpponentRole),
-                      x=finite, y=finite, theta=finite, vx=finite, vy=finite)
+                      x=along, y=across, theta=heading, vx=velocity, vy=velocity)
 models = st.builds(
     WorldModel, stamp=st.floats(0.0, 2.0**31, exclude_max=True),
     cycle=st.integers(0, 2**64 - 1), episode=st.integers(0, 2**32 - 1),
-    last_episode_end=st.sampled_from(EpisodeEnd), x=finite, y=finite, theta=finite, v=finite,
-    omega=finite, stalled=st.booleans(), ball_in_fingers=st.booleans(), kick_ready=st.booleans(),
-    ball_visible=st.booleans(), ball_x=finite, ball_y=finite, ball_vx=finite, ball_vy=finite,
+    last_episode_end=st.sampled_from(EpisodeEnd), x=along, y=across, theta=heading, v=speed,
+    omega=st.floats(-bounds.MAX_OMEGA, bounds.MAX_OMEGA), stalled=st.booleans(),
+    ball_in_fingers=st.booleans(), kick_ready=st.booleans(), ball_visible=st.booleans(),
+    ball_x=along, ball_y=across, ball_vx=velocity, ball_vy=velocity,
     opponents=st.lists(opponents, max_size=MAX_OPPONENTS), goals_for=st.integers(0, 65535),
     goals_against=st.integers(0, 65535))
 commands = st.builds(RobotCommand, cycle=st.integers(0, 2**64 - 1), v=finite, omega=finite,
@@ -103,22 +113,92 @@ def test_each_kind_of_bad_datagram_is_refused_with_its_reason() -> None:
     future = bytearray(payload)
     struct.pack_into('<d', future, 0, 2.0**31)  # a stamp no ROS time can carry
     cases['bad_value'] = _reframe(good, bytes(future))
+    far = bytearray(payload)
+    struct.pack_into('<d', far, 28, 1e308)  # x: finite, and nowhere near the field
+    cases['out_of_field'] = _reframe(good, bytes(far))
+    spinning = bytearray(payload)
+    struct.pack_into('<d', spinning, 60, -1e308)  # omega
+    cases['bad_value_omega'] = _reframe(good, bytes(spinning))
     for reason, data in cases.items():
         with pytest.raises(ProtocolError) as caught:
             decode(data, KIND_WORLD_MODEL)
-        assert caught.value.reason == reason.removesuffix('_end'), (reason, caught.value)
+        expected = reason.removesuffix('_end').removesuffix('_omega')
+        assert caught.value.reason == expected, (reason, caught.value)
     with pytest.raises(ProtocolError, match='kind'):  # a command where a model is expected
         decode(encode_command(RobotCommand(1, 0.0, 0.0, False), 1), KIND_WORLD_MODEL)
 
 
+def test_the_decoder_validates_a_world_model_as_the_world_model_node_does() -> None:
+    """One validation: what it can refuse for is a reason the link counts."""
+    assert {wm.NON_FINITE, wm.OUT_OF_FIELD, wm.BAD_VALUE} <= set(REASONS)
+    assert MAX_OPPONENTS == bounds.MAX_OPPONENTS
+    for data in (encode_world_model(WorldModel(theta=3.2), 1),
+                 encode_world_model(WorldModel(opponents=[Opponent(theta=-1e308)]), 1),
+                 encode_world_model(WorldModel(ball_visible=True, ball_vx=30.0), 1)):
+        with pytest.raises(ProtocolError, match=r'theta|ball_v') as caught:
+            decode(data, KIND_WORLD_MODEL)
+        assert caught.value.reason == 'bad_value'
+
+
 def test_sequence_numbers_must_rise_and_may_wrap() -> None:
     f = SequenceFilter()
-    assert f.accept(10) and f.accept(11) and not f.accept(11) and not f.accept(5)
-    assert f.accept(14) and f.lost == 2
-    assert not f.accept(14 + 2**31)  # more than half the space ahead counts as behind
+    assert [f.check(n) for n in (10, 11, 11, 5, 14)] == [None, None, 'sequence', 'sequence',
+                                                          None]
+    assert f.lost == 2
     g = SequenceFilter()
-    assert g.accept(2**32 - 2) and g.accept(2**32 - 1) and g.accept(0) and g.accept(1)
-    assert g.lost == 0
+    assert all(g.check(n) is None for n in (2**32 - 2, 2**32 - 1, 0, 1)) and g.lost == 0
+    assert g.check(1 + MAX_GAP) is None and g.lost == MAX_GAP - 1  # a gap: datagrams lost
+
+
+def test_a_jump_beyond_the_gap_is_refused_uncounted_until_datagrams_agree_with_it() -> None:
+    """A robot restarted at once (no silence): its new numbers are taken on the RESYNC-th."""
+    assert RESYNC <= 10  # picked up within 1 s at 10 Hz
+    f = SequenceFilter()
+    assert all(f.check(n) is None for n in range(5000, 5010))
+    assert f.check(5009 + MAX_GAP + 1) == 'sequence_jump' and f.lost == 0
+    assert f.check(5010) is None  # the sequence carries on, and the jump is forgotten
+    # Numbers that follow on from each other (one of them lost), none of the old in between.
+    restarted = [*range(1, RESYNC), RESYNC + 1, RESYNC + 2]
+    assert [f.check(n) for n in restarted] == ['sequence_jump'] * (RESYNC - 1) + [None] * 2
+    assert f.lost == 0  # a new sequence: the jump to it is no loss
+    assert f.check(5011) == 'sequence_jump'  # the old sequence is the stranger now
+
+
+def test_a_forged_sequence_jump_costs_no_genuine_datagram_and_no_loss() -> None:
+    """Genuine 10 Hz datagrams, and a forged one every 0.5 s far from their numbers."""
+    link = RobotLink(('127.0.0.1', 9), ('127.0.0.1', 0))
+    forged_numbers = [
+        lambda k: k + 2**30,  # far ahead, following on from the previous forged one
+        lambda k: k + MAX_GAP + 1,  # just beyond the gap
+        lambda k: k + 2**31 + 5,  # far behind, modulo 2^32
+        lambda k: 7 + 2**30,  # the same datagram sent again and again
+    ]
+    try:
+        got, forged = [], 0
+        for k in range(1, 201):
+            got.append(link.handle(encode_world_model(WorldModel(cycle=k), k), link.robot))
+            if k % 5 == 0:
+                number = forged_numbers[forged % len(forged_numbers)](k)
+                got.append(link.handle(encode_world_model(WorldModel(cycle=10**6 + k), number),
+                                       link.robot))
+                forged += 1
+        assert [m.cycle for m in got if m is not None] == list(range(1, 201))
+        assert link.sequence.lost == 0  # the loss figure stays honest
+        assert link.drops == Counter({'sequence_jump': forged}) and link.accepted == 200
+    finally:
+        link.close()
+
+
+def test_an_absurd_value_is_refused_by_the_link_and_counted() -> None:
+    link = RobotLink(('127.0.0.1', 9), ('127.0.0.1', 0))
+    try:
+        sent = [WorldModel(cycle=1), WorldModel(cycle=2, x=1e308),
+                WorldModel(cycle=3, omega=1e308), WorldModel(cycle=4)]
+        got = [link.handle(encode_world_model(m, i + 1), link.robot) for i, m in enumerate(sent)]
+        assert [m.cycle for m in got if m is not None] == [1, 4]
+        assert link.drops == Counter({'out_of_field': 1, 'bad_value': 1})
+    finally:
+        link.close()
 
 
 def _mutations(rng: np.random.Generator, good: list[bytes], count: int) -> list[bytes]:

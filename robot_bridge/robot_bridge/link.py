@@ -3,9 +3,9 @@
 Only datagrams from the configured robot address and port are looked at; every other datagram,
 and every one that ``protocol.decode`` or the sequence check refuses, is dropped and counted by
 reason. ``receive`` (one thread) and ``send`` (another) may run at the same time. The link also
-keeps what the diagnostics report: packets per second, datagrams lost (gaps in the sequence),
-and the one-way latency from the robot's send time (meaningful when the two clocks agree, as on
-one machine or with NTP/PTP).
+keeps what the diagnostics report: packets per second, datagrams lost (gaps in the sequence; a
+number far off it is refused, not counted as a gap), and the one-way latency from the robot's
+send time (meaningful when the two clocks agree, as on one machine or with NTP/PTP).
 """
 
 from __future__ import annotations
@@ -97,8 +97,9 @@ class RobotLink:
             return None
         if self.silent_for() > self.restart_after:
             self.sequence.reset()  # a restarted robot counts from 1 again
-        if not self.sequence.accept(datagram.sequence):
-            self.drops['sequence'] += 1
+        refused = self.sequence.check(datagram.sequence)
+        if refused is not None:
+            self.drops[refused] += 1
             return None
         now = time.monotonic()
         self.accepted += 1

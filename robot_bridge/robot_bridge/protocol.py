@@ -7,9 +7,11 @@ Binary, little-endian, fixed layout (PROTOCOL.md documents every byte for firmwa
     payload  292 bytes (world model) or 32 bytes (command)
     crc      4 bytes   CRC-32 (zlib/IEEE 802.3) of header and payload
 
-``decode`` checks a datagram completely (size, magic, version, kind, length, CRC, finite
-numbers, enum values) and raises ``ProtocolError`` with a reason from ``REASONS`` otherwise;
-the sequence check (``SequenceFilter``) is per sender and kept by the link.
+``decode`` checks a datagram completely (size, magic, version, kind, length, CRC, enum values,
+and a world model's every field within its bound by the world-model node's own validation,
+``worldmodel_node.processing.validate``) and raises ``ProtocolError`` with a reason from
+``REASONS`` otherwise; the sequence check (``SequenceFilter``) is per sender and kept by the
+link.
 """
 
 from __future__ import annotations
@@ -19,19 +21,31 @@ import struct
 import zlib
 from dataclasses import dataclass
 
+from worldmodel_node.bounds import MAX_OPPONENTS
 from worldmodel_node.model import EpisodeEnd, Opponent, OpponentRole, WorldModel
+from worldmodel_node.processing import ProcessingConfig, validate
 
 MAGIC = b'SOCR'
 VERSION = 1
 KIND_WORLD_MODEL = 1
 KIND_COMMAND = 2
-MAX_OPPONENTS = 4
-"""Opponent slots in a world-model datagram (the count says how many are used)."""
-MAX_STAMP = float(2**31)
-"""Stamps are seconds in [0, 2^31): what a ROS time (int32 seconds) can carry."""
+VALIDATION = ProcessingConfig()
+"""What a decoded world model is validated by: the world-model node's defaults, so the bridge
+refuses what the node would (the field and its 0.3 m margin; every other bound is a constant
+of ``worldmodel_node.bounds``, MAX_OPPONENTS, the datagram's opponent slots, among them)."""
+MAX_GAP = 30
+"""Most datagrams that may go missing between two accepted ones (3 s at 10 Hz; a silence of
+the link's ``restart_after`` forgets the sequence anyway). A number further ahead or behind
+is off the sequence."""
+RESYNC = 3
+"""Off-sequence datagrams that must follow on from each other, none of the sequence accepted
+between them, before their numbers are taken as the sequence (a sender restarted without a
+pause): the third is accepted, 0.2 s after the first at 10 Hz."""
 
 HEADER = struct.Struct('<4sBBHIIQ')
 """magic, version, kind, reserved (0), sequence, payload length, send time (ns)."""
+_MASK = 0xFFFFFFFF
+"""Sequence numbers are u32: arithmetic on them is modulo 2^32."""
 CRC = struct.Struct('<I')
 _MODEL_HEAD = struct.Struct('<dQIBBBBHH')
 """stamp (s), cycle, episode, last episode end, flags, opponent count, reserved, goals for,
@@ -49,9 +63,11 @@ PAYLOADS = {KIND_WORLD_MODEL: MODEL_PAYLOAD, KIND_COMMAND: COMMAND_PAYLOAD}
 FLAG_STALLED, FLAG_BALL_IN_FINGERS, FLAG_KICK_READY, FLAG_BALL_VISIBLE = 1, 2, 4, 8
 FLAG_SAFETY_STOP = 1
 
-REASONS = ('size', 'magic', 'version', 'kind', 'length', 'crc', 'non_finite', 'bad_value',
-           'sequence', 'sender')
-"""Why a datagram is dropped: the decoder's reasons, then the link's (order, address)."""
+REASONS = ('size', 'magic', 'version', 'kind', 'length', 'crc', 'non_finite', 'out_of_field',
+           'bad_value', 'sequence', 'sequence_jump', 'sender')
+"""Why a datagram is dropped: the decoder's reasons (non_finite, out_of_field and bad_value
+also the world-model validation's), then the link's (order, a number off the sequence,
+address)."""
 
 
 class ProtocolError(ValueError):
@@ -84,7 +100,7 @@ class Datagram:
 
 
 def _frame(kind: int, sequence: int, sent_ns: int, payload: bytes) -> bytes:
-    head = HEADER.pack(MAGIC, VERSION, kind, 0, sequence & 0xFFFFFFFF, len(payload), sent_ns)
+    head = HEADER.pack(MAGIC, VERSION, kind, 0, sequence & _MASK, len(payload), sent_ns)
     body = head + payload
     return body + CRC.pack(zlib.crc32(body))
 
@@ -125,9 +141,6 @@ def _decode_model(payload: bytes) -> WorldModel:
     (stamp, cycle, episode, end, flags, count, reserved, goals_for,
      goals_against) = _MODEL_HEAD.unpack_from(payload)
     body = _MODEL_BODY.unpack_from(payload, _MODEL_HEAD.size)
-    _finite((stamp, *body), 'world model')
-    if not 0.0 <= stamp < MAX_STAMP:
-        raise ProtocolError('bad_value', f'stamp {stamp} s is outside 0 to 2^31 s')
     if end not in EpisodeEnd._value2member_map_:
         raise ProtocolError('bad_value', f'last episode end {end} is not an END_* value')
     if flags & ~0x0F or reserved:
@@ -138,18 +151,21 @@ def _decode_model(payload: bytes) -> WorldModel:
     offset = _MODEL_HEAD.size + _MODEL_BODY.size
     for i in range(count):
         oid, role, *values = _OPPONENT.unpack_from(payload, offset + i * _OPPONENT.size)
-        _finite(tuple(values), f'opponent {i}')
         if role not in OpponentRole._value2member_map_:
             raise ProtocolError('bad_value', f'opponent {i}: role {role} is not a ROLE_* value')
         opponents.append(Opponent(oid, OpponentRole(role), *values))
     x, y, theta, v, omega, ball_x, ball_y, ball_vx, ball_vy = body
-    return WorldModel(
+    model = WorldModel(
         stamp=stamp, cycle=cycle, episode=episode, last_episode_end=EpisodeEnd(end),
         x=x, y=y, theta=theta, v=v, omega=omega,
         stalled=bool(flags & FLAG_STALLED), ball_in_fingers=bool(flags & FLAG_BALL_IN_FINGERS),
         kick_ready=bool(flags & FLAG_KICK_READY), ball_visible=bool(flags & FLAG_BALL_VISIBLE),
         ball_x=ball_x, ball_y=ball_y, ball_vx=ball_vx, ball_vy=ball_vy, opponents=opponents,
         goals_for=goals_for, goals_against=goals_against)
+    problem = validate(model, VALIDATION)
+    if problem is not None:
+        raise ProtocolError(problem.reason, problem.detail)
+    return model
 
 
 def _decode_command(payload: bytes) -> RobotCommand:
@@ -187,24 +203,50 @@ def decode(data: bytes, expected_kind: int | None = None) -> Datagram:
 class SequenceFilter:
     """Accepts only rising sequence numbers (modulo 2^32, so a wrap is fine); counts gaps.
 
-    A sequence number more than half the space behind the last one counts as ahead (wrapped).
+    A number 1 to MAX_GAP ahead of the last accepted one is accepted, the numbers skipped
+    counted as lost; the same number or one up to MAX_GAP behind is a duplicate or a late
+    datagram ('sequence'). Any other number is off the sequence ('sequence_jump'): neither
+    accepted nor counted as lost, so a forged number costs no genuine datagram and no loss.
+    RESYNC off-sequence numbers in a row, each 1 to MAX_GAP after the one before, are a new
+    sequence (a sender restarted at once): the last of them is accepted.
     """
 
     def __init__(self) -> None:
         self.last: int | None = None
         self.lost = 0
         """Datagrams missing between accepted ones (sent but never seen)."""
+        self._candidate: int | None = None
+        """The last number off the sequence since the last accepted one."""
+        self._streak = 0
+        """Off-sequence numbers in a row that followed on from each other up to the candidate."""
 
-    def accept(self, sequence: int) -> bool:
-        """Whether ``sequence`` comes after the last accepted one; remembers it if so."""
+    def check(self, sequence: int) -> str | None:
+        """Why ``sequence`` is refused (a REASONS entry), or None: accepted and remembered."""
         if self.last is not None:
-            ahead = (sequence - self.last) & 0xFFFFFFFF
-            if ahead == 0 or ahead >= 0x80000000:
-                return False
+            ahead = (sequence - self.last) & _MASK
+            if ahead == 0 or ahead > _MASK - MAX_GAP:
+                return 'sequence'
+            if ahead > MAX_GAP:
+                return self._off_sequence(sequence)
             self.lost += ahead - 1
-        self.last = sequence
-        return True
+        self._take(sequence)
+        return None
 
     def reset(self) -> None:
         """Forget the last number (the robot restarted)."""
         self.last = None
+        self._candidate, self._streak = None, 0
+
+    def _off_sequence(self, sequence: int) -> str | None:
+        follows = (self._candidate is not None
+                   and 0 < (sequence - self._candidate) & _MASK <= MAX_GAP)
+        self._streak = self._streak + 1 if follows else 1
+        self._candidate = sequence
+        if self._streak < RESYNC:
+            return 'sequence_jump'
+        self._take(sequence)  # the sequence now: the jump to it is no loss
+        return None
+
+    def _take(self, sequence: int) -> None:
+        self.last = sequence
+        self._candidate, self._streak = None, 0

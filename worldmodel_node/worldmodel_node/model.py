@@ -32,7 +32,7 @@ class OpponentRole(IntEnum):
 
 @dataclass
 class Opponent:
-    """One opponent robot as seen: position (m), heading (rad, NaN if unknown), velocity (m/s)."""
+    """One opponent robot as seen: position (m), heading (rad), velocity (m/s)."""
 
     id: int = 0
     role: OpponentRole = OpponentRole.UNKNOWN

@@ -1,7 +1,7 @@
 """From world models to world states: validation, source following, tracking, events, features.
 
 ``WorldModelProcessor`` is the world-model node's logic without ROS: every incoming world model
-is validated (finite values, inside the field, stamps rising, the followed source) and either
+is validated (every field within its bound, stamps rising, the followed source) and either
 rejected with a counted reason or turned into a ``WorldState`` — the ball filtered and, when it
 is out of view, remembered for a while; events (episode start, goals, timeout, source changed,
 end of a stale gap) raised; a source that went stale and comes back with earlier stamps is a
@@ -16,9 +16,18 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 
+from worldmodel_node.bounds import (
+    COUNTER_BITS,
+    MAX_HEADING,
+    MAX_OMEGA,
+    MAX_OPPONENTS,
+    MAX_SPEED,
+    MAX_STAMP,
+    TRACK_ID_BITS,
+)
 from worldmodel_node.features import Features, compute_features
 from worldmodel_node.field import FieldConfig
-from worldmodel_node.model import EpisodeEnd, WorldModel
+from worldmodel_node.model import EpisodeEnd, OpponentRole, WorldModel
 
 AUTO = 'auto'
 """Source policy: follow the first live source."""
@@ -40,6 +49,9 @@ BAD_VALUE = 'bad_value'
 REASONS = (NON_FINITE, OUT_OF_FIELD, STAMP_NOT_RISING, OTHER_SOURCE, BAD_VALUE)
 
 _FLOATS = ('stamp', 'x', 'y', 'theta', 'v', 'omega', 'ball_x', 'ball_y', 'ball_vx', 'ball_vy')
+_OPPONENT_FLOATS = ('x', 'y', 'theta', 'vx', 'vy')
+_ENDS = frozenset(EpisodeEnd)
+_ROLES = frozenset(OpponentRole)
 
 
 @dataclass(frozen=True)
@@ -49,8 +61,6 @@ class ProcessingConfig:
     field: FieldConfig = field(default_factory=FieldConfig)
     field_margin: float = 0.3
     """Positions may lie this far outside the walls (localisation noise), metres."""
-    max_speed: float = 20.0
-    """Faster robots or balls are not believed, metres per second."""
     stale_timeout: float = 0.3
     """Seconds without an accepted world model after which the state is stale."""
     ball_memory: float = 1.0
@@ -85,33 +95,83 @@ class Rejected:
 
 
 def validate(model: WorldModel, config: ProcessingConfig) -> Rejected | None:
-    """Why a world model cannot be used, or None when its values are sound."""
-    m = model
-    # One sum is finite exactly when every term is (a NaN or an inf, or both infs, spoil it).
-    total = (m.stamp + m.x + m.y + m.theta + m.v + m.omega + m.ball_x + m.ball_y + m.ball_vx
-             + m.ball_vy)
-    if not math.isfinite(total):
-        bad = next(n for n in _FLOATS if not math.isfinite(getattr(m, n)))
+    """Why a world model cannot be used, or None when every field keeps its bound.
+
+    The bounds are those of ``bounds``, and for positions the field widened by
+    ``config.field_margin``; the robot bridge refuses datagrams by this same validation. In this
+    order: a NaN or infinite float (NON_FINITE); a stamp, counter, enum, opponent count or track
+    id out of range (BAD_VALUE); a position outside the field (OUT_OF_FIELD); a heading beyond
+    [-pi, pi], a speed or turn rate beyond its bound (BAD_VALUE). An unseen ball's values need
+    only be finite. The detail names the field.
+    """
+    return (_non_finite(model) or _bad_count(model) or _out_of_field(model, config)
+            or _bad_motion(model))
+
+
+def _non_finite(m: WorldModel) -> Rejected | None:
+    """The first float that is NaN or infinite (own fields, then the opponents')."""
+    bad = next((n for n in _FLOATS if not math.isfinite(getattr(m, n))), None)
+    if bad is not None:
         return Rejected(NON_FINITE, f'{bad} is {getattr(m, bad)}')
     for i, o in enumerate(m.opponents):
-        if not math.isfinite(o.x + o.y + o.theta + o.vx + o.vy):
-            bad = next(n for n in ('x', 'y', 'theta', 'vx', 'vy')
-                       if not math.isfinite(getattr(o, n)))
+        bad = next((n for n in _OPPONENT_FLOATS if not math.isfinite(getattr(o, n))), None)
+        if bad is not None:
             return Rejected(NON_FINITE, f'opponents[{i}].{bad} is {getattr(o, bad)}')
-    if m.stamp < 0 or m.cycle < 0 or m.episode < 0:
-        return Rejected(BAD_VALUE, 'negative stamp, cycle or episode')
-    f, margin, top = config.field, config.field_margin, config.max_speed
-    if not f.inside(m.x, m.y, margin):
-        return Rejected(OUT_OF_FIELD, f'robot at ({m.x:.2f}, {m.y:.2f})')
-    if m.ball_visible and not f.inside(m.ball_x, m.ball_y, margin):
-        return Rejected(OUT_OF_FIELD, f'ball at ({m.ball_x:.2f}, {m.ball_y:.2f})')
+    return None
+
+
+def _bad_count(m: WorldModel) -> Rejected | None:
+    """A stamp, counter or enum outside what its message field can carry."""
+    if not 0.0 <= m.stamp < MAX_STAMP:
+        return Rejected(BAD_VALUE, f'stamp {m.stamp:.6g} s is outside [0, 2^31) s')
+    for name, bits in COUNTER_BITS.items():
+        value = getattr(m, name)
+        if not 0 <= value < 1 << bits:
+            return Rejected(BAD_VALUE, f'{name} {value} is outside [0, 2^{bits})')
+    if m.last_episode_end not in _ENDS:
+        return Rejected(BAD_VALUE, f'last_episode_end {m.last_episode_end} is not an END_* value')
+    if len(m.opponents) > MAX_OPPONENTS:
+        return Rejected(BAD_VALUE, f'opponents: {len(m.opponents)}, at most {MAX_OPPONENTS}')
     for i, o in enumerate(m.opponents):
-        if not f.inside(o.x, o.y, margin):
-            return Rejected(OUT_OF_FIELD, f'opponents[{i}] at ({o.x:.2f}, {o.y:.2f})')
-        if math.hypot(o.vx, o.vy) > top:
-            return Rejected(BAD_VALUE, f'opponents[{i}] faster than {top:g} m/s')
-    if abs(m.v) > top or (m.ball_visible and math.hypot(m.ball_vx, m.ball_vy) > top):
-        return Rejected(BAD_VALUE, f'a speed beyond {top:g} m/s')
+        if not 0 <= o.id < 1 << TRACK_ID_BITS:
+            return Rejected(BAD_VALUE, f'opponents[{i}].id {o.id} is outside '
+                                       f'[0, 2^{TRACK_ID_BITS})')
+        if o.role not in _ROLES:
+            return Rejected(BAD_VALUE, f'opponents[{i}].role {o.role} is not a ROLE_* value')
+    return None
+
+
+def _out_of_field(m: WorldModel, config: ProcessingConfig) -> Rejected | None:
+    """The first position (own, the ball's when seen, the opponents') outside the field."""
+    places = [('', m.x, m.y)]
+    if m.ball_visible:
+        places.append(('ball_', m.ball_x, m.ball_y))
+    places += [(f'opponents[{i}].', o.x, o.y) for i, o in enumerate(m.opponents)]
+    margin = config.field_margin
+    for prefix, x, y in places:
+        if not config.field.inside(x, y, margin):
+            return Rejected(OUT_OF_FIELD, f'{prefix}x, {prefix}y = ({x:.3g}, {y:.3g}) m: outside '
+                                          f'the field and its {margin:g} m margin')
+    return None
+
+
+def _bad_motion(m: WorldModel) -> Rejected | None:
+    """The first heading beyond [-pi, pi], speed beyond MAX_SPEED or turn beyond MAX_OMEGA."""
+    headings = [('theta', m.theta)]
+    headings += [(f'opponents[{i}].theta', o.theta) for i, o in enumerate(m.opponents)]
+    for name, theta in headings:
+        if abs(theta) > MAX_HEADING:
+            return Rejected(BAD_VALUE, f'{name} {theta:.6g} rad is outside [-pi, pi]')
+    if abs(m.omega) > MAX_OMEGA:
+        return Rejected(BAD_VALUE, f'omega {m.omega:.3g} rad/s is beyond {MAX_OMEGA:.3g} rad/s')
+    speeds = [('v', abs(m.v))]
+    if m.ball_visible:
+        speeds.append(('ball_vx, ball_vy', math.hypot(m.ball_vx, m.ball_vy)))
+    speeds += [(f'opponents[{i}].vx, opponents[{i}].vy', math.hypot(o.vx, o.vy))
+               for i, o in enumerate(m.opponents)]
+    for name, speed in speeds:
+        if speed > MAX_SPEED:
+            return Rejected(BAD_VALUE, f'{name}: {speed:.3g} m/s is beyond {MAX_SPEED:g} m/s')
     return None
 
 
