@@ -33,6 +33,7 @@ from worldmodel_node.msgconv import world_model_to_msg, world_state_to_msg
 from worldmodel_node.processing import WorldModelProcessor
 from worldmodel_node.topics import (
     COMMAND,
+    DIAGNOSTICS,
     LEARNER_STATUS,
     STREAM_QOS,
     WORLD_MODEL,
@@ -272,11 +273,14 @@ def test_a_valid_marked_state_with_absurd_features_is_refused_and_counted(
     """A foreign publisher on world_state: NaN, inf and 1e308 features get stops, not learning."""
     commands: list[Command] = []
     statuses: list[LearnerStatus] = []
+    reports: list[DiagnosticArray] = []
     watcher.node.create_subscription(Command, COMMAND, commands.append, 10)
     watcher.node.create_subscription(LearnerStatus, LEARNER_STATUS, statuses.append,
                                      STREAM_QOS)
+    watcher.node.create_subscription(DiagnosticArray, DIAGNOSTICS, reports.append, 10)
     injector = watcher.node.create_publisher(WorldState, WORLD_STATE, STREAM_QOS)
-    learner = spawn('learner_node', ROS2, 'run', 'learner_node', 'learner_node')
+    learner = spawn('learner_node', ROS2, 'run', 'learner_node', 'learner_node', '--ros-args',
+                    '-p', 'diagnostics_period:=0.2')
     assert watcher.spin_until(lambda: injector.get_subscription_count() >= 1, 30.0), (
         learner.output())
     state = perceive(WorldModelProcessor(), reset(World(seed=2), 'goalkeeper', EpisodeEnd.NONE))
@@ -285,9 +289,15 @@ def test_a_valid_marked_state_with_absurd_features_is_refused_and_counted(
         bad.cycle, bad.ball_dist = i, value
         injector.publish(bad)
         watcher.spin_until(lambda: False, 0.05)
-    assert watcher.spin_until(lambda: statuses and statuses[-1].refused_states >= 10, 10.0), (
+
+    def counted() -> dict[str, str]:
+        mine = [s for r in reports for s in r.status if s.name == 'learner_node: input']
+        return {kv.key: kv.value for kv in mine[-1].values} if mine else {}
+
+    assert watcher.spin_until(lambda: int(counted().get('refused_states', 0)) == 12, 10.0), (
         learner.output())
+    assert 'ball_dist is' in counted()['last_refusal']
     assert all(c.safety_stop and (c.v, c.omega, c.kick) == (0.0, 0.0, False) for c in commands)
-    assert statuses[-1].total_steps == 0
+    assert commands and statuses[-1].total_steps == 0
     assert learner.poll() is None and 'Traceback' not in learner.output()
     assert 'ball_dist is' in learner.output()

@@ -2,7 +2,8 @@
 
 Subscribes ``world_state`` (soccer_interfaces/WorldState) and answers each with one ``command``
 (soccer_interfaces/Command naming the cycle it answers; mirrored on ``cmd_vel``) and a
-``learner_status``; each finished episode is published on ``learner_episodes``. The decisions
+``learner_status``; each finished episode is published on ``learner_episodes``; states refused,
+stops and publish failures are counted on ``/diagnostics``. The decisions
 are ``driver.LearnerDriver``'s, the same as in the headless trainer. A stale or invalid world
 state gets a stop at once and nothing is learned across the gap; a change of source closes the
 open steps without an update. The learner's weights and counters are loaded from
@@ -17,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Twist
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -30,12 +32,13 @@ from learner_node.skills import SKILL_NAMES
 from soccer_interfaces.msg import Command, EpisodeSummary, LearnerStatus, WorldState
 from soccer_interfaces.srv import SaveCheckpoint
 from worldmodel_node.msgconv import to_uint, world_state_from_msg
-from worldmodel_node.node_support import declare, run_node
+from worldmodel_node.node_support import declare, diagnostics, run_node
 from worldmodel_node.processing import WorldStateData
 from worldmodel_node.topics import (
     CMD_VEL,
     COMMAND,
     COMMAND_QOS,
+    DIAGNOSTICS,
     EPISODES_QOS,
     LEARNER_EPISODES,
     LEARNER_STATUS,
@@ -67,6 +70,8 @@ class LearnerNode(Node):
         self._every = declare(self, 'checkpoint_every', 10,
                               'Save every N finished episodes (0: only on shutdown and request).',
                               low=0, high=1_000_000)
+        period = declare(self, 'diagnostics_period', 1.0,
+                         'Seconds between diagnostics messages.', low=0.1, high=60.0)
         config = AgentConfig(**switches)
         config.skill_params = replace(config.skill_params, epsilon=skill_eps)
         config.selection_params = replace(config.selection_params, epsilon=selection_eps)
@@ -94,6 +99,8 @@ class LearnerNode(Node):
         self._saved_at = self.agent.episodes
         self.publish_failures = 0
         """Messages that could not be built or published (logged, never fatal)."""
+        self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
+        self.create_timer(period, self._publish_diagnostics)
         self.get_logger().info(f'learning: skills {config.learn_skills}, selection '
                                f'{config.learn_selection}, random {config.random_selection}')
 
@@ -169,12 +176,23 @@ class LearnerNode(Node):
             random_selection=a.config.random_selection,
             skill_epsilon=a.config.skill_params.epsilon,
             selection_epsilon=a.config.selection_params.epsilon,
-            refused_updates=to_uint(a.refused_updates, 64),
-            refused_states=to_uint(self.driver.refused_states, 64),
-            publish_failures=to_uint(self.publish_failures, 64))
+            refused_updates=to_uint(a.refused_updates, 64))
         if not decision.safety_stop:
             status.selector_q = [float(q) for q in a.selector_values(state.features)]
         self._status.publish(status)
+
+    def _publish_diagnostics(self) -> None:
+        d = self.driver
+        trouble = d.refused_states + self.publish_failures + self.agent.refused_updates
+        values = [('episodes', self.agent.episodes), ('total_steps', self.agent.total_steps),
+                  ('safety_stops', d.safety_stops), ('refused_states', d.refused_states),
+                  ('last_refusal', d.last_refusal),
+                  ('refused_updates', self.agent.refused_updates),
+                  ('publish_failures', self.publish_failures)]
+        self._guarded('diagnostics', lambda: self._diagnostics.publish(diagnostics(
+            self, DiagnosticStatus.WARN if trouble else DiagnosticStatus.OK,
+            'learner_node: input', '', f'{d.refused_states} world states refused, '
+            f'{self.publish_failures} publish failures', values)))
 
     def _guarded(self, what: str, publish: Callable[..., None], *args: object) -> None:
         """Publish; a message that cannot be built or sent is logged and counted, not fatal."""

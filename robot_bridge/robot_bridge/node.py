@@ -20,14 +20,14 @@ import sys
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 
 from robot_bridge.link import RobotLink
 from robot_bridge.protocol import REASONS, RobotCommand
 from soccer_interfaces.msg import Command, WorldModel
 from worldmodel_node.msgconv import world_model_to_msg
-from worldmodel_node.node_support import declare, run_node
+from worldmodel_node.node_support import declare, diagnostics, run_node
 from worldmodel_node.topics import COMMAND, COMMAND_QOS, DIAGNOSTICS, STREAM_QOS, WORLD_MODEL
 
 STOP_PERIOD = 0.1
@@ -139,10 +139,8 @@ class RobotBridge(Node):
         dropped = sum(link.drops.values())
         level = (DiagnosticStatus.ERROR if stale
                  else DiagnosticStatus.WARN if dropped else DiagnosticStatus.OK)
-        status = DiagnosticStatus(
-            level=level, name='robot_bridge: link', hardware_id=self.source,
-            message=('stale: no world model' if stale
-                     else f'{link.packets_per_second():.1f} packets/s'))
+        message = ('stale: no world model' if stale
+                   else f'{link.packets_per_second():.1f} packets/s')
         sent = link.accepted + link.sequence.lost
         values = [('packets_per_second', f'{link.packets_per_second():.2f}'),
                   ('received', link.received), ('accepted', link.accepted),
@@ -154,10 +152,8 @@ class RobotBridge(Node):
                   ('foreign_commands', self.foreign_commands),
                   ('bad_commands', self.bad_commands), ('reader_errors', self.reader_errors),
                   *((f'dropped_{reason}', link.drops[reason]) for reason in REASONS)]
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics.publish(array)
+        self._diagnostics.publish(diagnostics(self, level, 'robot_bridge: link', self.source,
+                                              message, values))
 
     def destroy_node(self) -> None:
         """Stop the reader, tell the robot to stop, close the socket."""

@@ -14,14 +14,14 @@ import sys
 import time
 from dataclasses import replace
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from soccer_interfaces.msg import WorldModel, WorldState
 from worldmodel_node.msgconv import world_model_from_msg, world_state_to_msg
-from worldmodel_node.node_support import declare, run_node
+from worldmodel_node.node_support import declare, diagnostics, run_node
 from worldmodel_node.processing import (
     AUTO,
     BAD_VALUE,
@@ -113,18 +113,14 @@ class WorldModelNode(Node):
     def _publish_diagnostics(self) -> None:
         p = self.processor
         rejected = sum(p.rejections.values())
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if rejected else DiagnosticStatus.OK,
-            name='worldmodel_node: input', hardware_id=p.followed or '',
-            message=f'{self.accepted} accepted, {rejected} rejected')
         values = [('followed_source', p.followed or ''), ('accepted', self.accepted),
                   ('source_restarts', p.restarts),
                   *((f'rejected_{reason}', p.rejections[reason]) for reason in REASONS),
                   *((f'other_source {name}', n) for name, n in sorted(p.other_sources.items()))]
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics.publish(array)
+        self._diagnostics.publish(diagnostics(
+            self, DiagnosticStatus.WARN if rejected else DiagnosticStatus.OK,
+            'worldmodel_node: input', p.followed or '',
+            f'{self.accepted} accepted, {rejected} rejected', values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,10 +1,11 @@
-"""What every node of the graph does the same way: declaring parameters and running ``main``.
+"""What every node of the graph does the same way: parameters, diagnostics, running ``main``.
 
 Parameters are declared with a description and, for numbers, a range that rclpy enforces on
-``ros2 param set``. ``run_node`` is the Jazzy main loop: spin until Ctrl-C or SIGTERM, then
-destroy the node and shut down, exiting 0. Before that it answers ``--help`` with the node's
-parameters, refuses arguments it does not know, and turns a parameter override that does not
-fit (``-p seed:=notanint``, a value outside the range) into one line naming it, exit 2.
+``ros2 param set``. ``diagnostics`` builds each node's ``/diagnostics`` message. ``run_node``
+is the Jazzy main loop: spin until Ctrl-C or SIGTERM, then destroy the node and shut down,
+exiting 0. Before spinning it answers ``--help`` with the node's parameters, refuses
+arguments it does not know, and turns a parameter override that does not fit
+(``-p seed:=notanint``, a value outside the range) into one line naming it, exit 2.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -57,6 +59,16 @@ def declare(node: Node, name: str, default: bool | int | float | str, descriptio
                 FloatingPointRange(from_value=float(low), to_value=float(high))]
     _declared.append(Declared(name, default, description, low, high, read_only))
     return node.declare_parameter(name, default, descriptor).value
+
+
+def diagnostics(node: Node, level: bytes, name: str, hardware_id: str, message: str,
+                values: Sequence[tuple[str, object]]) -> DiagnosticArray:
+    """One node's status as the /diagnostics message, stamped now; values shown with str()."""
+    status = DiagnosticStatus(level=level, name=name, hardware_id=hardware_id, message=message,
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values])
+    array = DiagnosticArray(status=[status])
+    array.header.stamp = node.get_clock().now().to_msg()
+    return array
 
 
 def parameter_help(declared: Sequence[Declared]) -> str:

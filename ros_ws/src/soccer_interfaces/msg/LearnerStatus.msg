@@ -22,5 +22,3 @@ bool random_selection        # the selector picks skills uniformly at random
 float64 skill_epsilon        # exploration rate inside the skills
 float64 selection_epsilon    # exploration rate of the selector
 uint64 refused_updates       # TD updates refused because their error was NaN or infinite
-uint64 refused_states        # world states marked valid but refused for NaN, infinite or out-of-bounds features (the robot was stopped, nothing learned)
-uint64 publish_failures      # messages the learner could not build or publish (logged, never fatal)
