@@ -167,8 +167,9 @@ def test_a_cut_off_recording_reads_to_its_last_chunk(tmp_path: Path) -> None:
         read = [deserialize_message(m.data, WorldModel) for m in reader.messages()]
         assert reader.recovered and 0 < len(read) < len(models)
         assert read == models[:len(read)]
-        text = format_info(reader.info(), reader.size(), reader.recovered)
+        text = format_info(reader.info(), reader.size(), False, reader.damage)
         assert f'Messages:          {len(read)}' in text and 'Recovered:         yes' in text
+        assert f'Damaged:           {cut / "live_0.mcap"}: the file ends early' in text
 
 
 def test_bag_info_command(tmp_path: Path) -> None:

@@ -77,8 +77,7 @@ def main(args: argparse.Namespace) -> int:
 def _info(args: argparse.Namespace) -> int:
     reader = BagReader(args.bag_path)
     info = reader.info()
-    recovered = None if reader.metadata is not None else reader.recovered
-    print(format_info(info, reader.size(), recovered), end='')
+    print(format_info(info, reader.size(), reader.metadata is not None, reader.damage), end='')
     return 0
 
 
@@ -105,6 +104,8 @@ def _play(args: argparse.Namespace) -> int:
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         signal.signal(signal.SIGINT, signal.default_int_handler)
+    for damage in reader.damage:  # played what could be read: exit 0, as rosbag2 does
+        print(f'[WARN] [rosbag2_player]: damaged: {damage.describe()}', file=sys.stderr)
     return 0
 
 

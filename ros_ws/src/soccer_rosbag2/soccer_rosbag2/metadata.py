@@ -64,6 +64,10 @@ class MetadataError(ValueError):
     """A metadata.yaml (or MCAP ``rosbag2`` record) that cannot be understood."""
 
 
+_KINDS = {int: 'an integer', dict: 'a mapping', list: 'a list', str: 'a string'}
+"""How errors name the YAML kinds a metadata.yaml's entries must have."""
+
+
 def parse_qos(value: object, where: str) -> list[dict]:
     """Offered QoS profiles of any metadata version, as version 9 mappings."""
     if value in (None, ''):
@@ -170,9 +174,57 @@ class BagInfo:
 
 def _section(data: object, key: str, kind: type, where: str) -> object:
     value = data.get(key) if isinstance(data, dict) else None
-    if not isinstance(value, kind):
-        raise MetadataError(f'{where}: {key} is missing or not a {kind.__name__}')
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise MetadataError(f'{where}: {key} is missing or not {_KINDS[kind]}')
     return value
+
+
+def _count(data: dict, key: str, default: int, where: str) -> int:
+    """A message count: a non-negative integer, ``default`` when absent."""
+    value = data.get(key, default)
+    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        raise MetadataError(f'{where}: {key} {value!r} is not a message count')
+    return value
+
+
+def _files(data: dict, where: str) -> list[str]:
+    """The bag's file names: ``relative_file_paths``, or the paths of ``files``."""
+    files = data.get('relative_file_paths')
+    if files is None:
+        entries = data.get('files')
+        files = ([e.get('path') if isinstance(e, dict) else None for e in entries]
+                 if isinstance(entries, list) else None)
+    if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
+        raise MetadataError(f'{where}: relative_file_paths names no files')
+    return files
+
+
+def _yaml_problem(exc: yaml.YAMLError, text: str) -> str:
+    """What the YAML parser found wrong, and on which line."""
+    mark = getattr(exc, 'problem_mark', None)
+    if mark is not None:
+        context = f'{exc.context}, ' if getattr(exc, 'context', None) else ''
+        return f'line {mark.line + 1}, column {mark.column + 1}: {context}{exc.problem}'
+    if isinstance(exc, yaml.reader.ReaderError):
+        line = text.count('\n', 0, exc.position) + 1
+        return f'line {line}: {exc.reason} (character {exc.character!r})'
+    return str(exc)
+
+
+def read_metadata(path: Path) -> BagInfo:
+    """A bag's metadata.yaml as a BagInfo; a MetadataError says which file, what and where."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise MetadataError(f'{path}: cannot be read: {exc.strerror}') from None
+    try:
+        text = raw.decode('utf-8')
+    except UnicodeDecodeError as exc:
+        line = raw.count(b'\n', 0, exc.start) + 1
+        raise MetadataError(f'{path}: not UTF-8 text, so not a metadata.yaml (byte '
+                            f'0x{raw[exc.start]:02x} at offset {exc.start}, line {line})'
+                            ) from None
+    return parse_metadata(text, str(path))
 
 
 def parse_metadata(text: str, where: str) -> BagInfo:
@@ -180,9 +232,13 @@ def parse_metadata(text: str, where: str) -> BagInfo:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise MetadataError(f'{where}: not YAML: {exc}') from None
+        raise MetadataError(f'{where}: not YAML: {_yaml_problem(exc, text)}') from None
     if isinstance(data, dict) and 'rosbag2_bagfile_information' in data:
         data = data['rosbag2_bagfile_information']
+    if not isinstance(data, dict):
+        kind = 'empty' if data is None else f'a {type(data).__name__}'
+        raise MetadataError(f'{where}: not a rosbag2 metadata.yaml: the document is {kind}, '
+                            "not a mapping of the bag's information")
     version = _section(data, 'version', int, where)
     start = _section(_section(data, 'starting_time', dict, where),
                      'nanoseconds_since_epoch', int, where)
@@ -195,15 +251,11 @@ def parse_metadata(text: str, where: str) -> BagInfo:
             name=name, type=_section(meta, 'type', str, f'{where}: {name}'),
             type_hash=str(meta.get('type_description_hash', '') or ''),
             offered_qos=parse_qos(meta.get('offered_qos_profiles'), f'{where}: {name}'),
-            message_count=int(entry.get('message_count', 0)),
+            message_count=_count(entry, 'message_count', 0, f'{where}: {name}'),
             serialization_format=str(meta.get('serialization_format', 'cdr'))))
-    files = data.get('relative_file_paths') or [
-        f.get('path') for f in data.get('files', []) if isinstance(f, dict)]
-    if not files or not all(isinstance(f, str) for f in files):
-        raise MetadataError(f'{where}: relative_file_paths names no files')
     return BagInfo(
-        files=list(files), topics=topics, start_ns=start, end_ns=start + duration,
-        message_count=int(data.get('message_count', sum(t.message_count for t in topics))),
+        files=_files(data, where), topics=topics, start_ns=start, end_ns=start + duration,
+        message_count=_count(data, 'message_count', sum(t.message_count for t in topics), where),
         compression_format=str(data.get('compression_format', '') or ''),
         compression_mode=str(data.get('compression_mode', '') or ''),
         storage_identifier=str(data.get('storage_identifier', '')),

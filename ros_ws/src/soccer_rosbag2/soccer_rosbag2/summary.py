@@ -2,13 +2,16 @@
 
 Times are local, with nanoseconds (``Apr  9 2020 04:27:36.763032325 (1586406456.763032325)``),
 sizes in binary units with one decimal, topics one per line under ``Topic information:``.
-A bag read without its metadata.yaml says so, and whether its last file was cut off.
+A bag read without its metadata.yaml says so, and whether a file was cut off or damaged; each
+damaged file gets a line of what is wrong with it and how many messages were recovered and lost.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
+from soccer_rosbag2.damage import Damage
 from soccer_rosbag2.metadata import BagInfo
 
 SERVICE_EVENT_SUFFIX = '/_service_event'
@@ -47,8 +50,9 @@ def format_time(ns: int) -> str:
             f'({format_seconds(ns)})')
 
 
-def format_info(info: BagInfo, size: int, recovered: bool | None = None) -> str:
-    """The whole ``ros2 bag info`` text. ``recovered``: None when metadata.yaml was read."""
+def format_info(info: BagInfo, size: int, has_metadata: bool = True,
+                damage: Sequence[Damage] = ()) -> str:
+    """The whole ``ros2 bag info`` text, with the damage found in the bag's files."""
     lines = ['', 'Files:             ' + (info.files[0] if info.files else '')]
     lines += [INDENT + f for f in info.files[1:]]
     lines += [
@@ -72,8 +76,12 @@ def format_info(info: BagInfo, size: int, recovered: bool | None = None) -> str:
     lines.append(f'Service:           {len(services)}')
     lines.append('Service information: ' + (events[0] if events else ''))
     lines += [INDENT + e for e in events[1:]]
-    if recovered is not None:
+    if not has_metadata:
         lines.append('Recovered:         ' + (
-            'yes: no metadata.yaml and the recording was cut off; read up to its last '
-            'complete chunk' if recovered else 'no metadata.yaml; counted from the MCAP files'))
+            'yes: no metadata.yaml and the recording was cut off or damaged; counted from what '
+            'could be read' if damage else 'no metadata.yaml; counted from the MCAP files'))
+    damaged = [d.describe() for d in damage]
+    if damaged:
+        lines.append('Damaged:           ' + damaged[0])
+        lines += [INDENT + d for d in damaged[1:]]
     return '\n'.join(lines) + '\n'
