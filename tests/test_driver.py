@@ -47,6 +47,11 @@ def test_an_absurd_feature_is_refused_naming_it(name: str, value: float) -> None
     assert name in unsound_feature(features)
 
 
+def test_big_finite_features_that_overflow_a_sum_are_refused() -> None:
+    features = dataclasses.replace(_game_states(1)[0].features, x=1e308, y=1e308)
+    assert unsound_feature(features) == 'x is 1e+308, outside [-100, 100]'
+
+
 def test_negative_goal_counters_are_refused() -> None:
     features = dataclasses.replace(_game_states(1)[0].features, goals_against=-1)
     assert 'negative' in unsound_feature(features)

@@ -11,19 +11,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from worldmodel_node.bounds import MAX_HEADING, MAX_OMEGA, MAX_SPEED
 from worldmodel_node.field import FieldConfig
 from worldmodel_node.model import WorldModel
 
 FEATURE_DISTANCE_LIMIT = 100.0
 """No position or distance feature lies farther out than this, metres (any field is smaller)."""
-FEATURE_RATE_LIMIT = 20.0
-"""No speed or turn rate feature is larger, m/s or rad/s (the world-model node's top speed)."""
-_ANGLE_LIMIT = math.pi + 1e-9
-"""Angle features lie in (-pi, pi], radians; the slack is rounding only."""
 _ANGLES = ('theta', 'ball_angle', 'opp_angle', 'goal_angle', 'goal_left_angle',
            'goal_right_angle', 'own_goal_angle')
 _DISTANCES = ('ball_dist', 'opp_dist', 'goal_dist', 'own_goal_dist')
-_RATES = ('v', 'omega', 'ball_vx', 'ball_vy')
+_SPEEDS = ('v', 'ball_vx', 'ball_vy')
+_FLOATS = (*_ANGLES, *_DISTANCES, *_SPEEDS, 'omega', 'x', 'y')
 
 
 @dataclass
@@ -60,22 +58,24 @@ class Features:
 def unsound_feature(f: Features) -> str | None:
     """What is wrong with features a learner is about to act on, or None when all are sound.
 
-    Every float must be finite and within its kind's bound (angles, distances, positions,
-    rates), and the goal counters non-negative: a world state marked valid can still carry
-    values no world model produces (a foreign publisher, a damaged bag), and a learner must
-    not learn from them.
+    Every float must be finite and within its kind's bound (angles, speeds and the turn rate
+    as in a world model, ``bounds``; distances and positions within FEATURE_DISTANCE_LIMIT),
+    and the goal counters non-negative: a world state marked valid can still carry values no
+    world model produces (a foreign publisher, a damaged bag), and a learner must not learn
+    from them.
     """
     total = (f.x + f.y + f.theta + f.v + f.omega + f.ball_dist + f.ball_angle + f.ball_vx
              + f.ball_vy + f.opp_dist + f.opp_angle + f.goal_dist + f.goal_angle
              + f.goal_left_angle + f.goal_right_angle + f.own_goal_dist + f.own_goal_angle)
-    if not math.isfinite(total):
-        bad = next(n for n in _ANGLES + _DISTANCES + _RATES + ('x', 'y')
-                   if not math.isfinite(getattr(f, n)))
-        return f'{bad} is {getattr(f, bad)}'
-    for names, low, high in ((_ANGLES, -_ANGLE_LIMIT, _ANGLE_LIMIT),
+    if not math.isfinite(total):  # one sum for the common case; big finite terms overflow it
+        bad = next((n for n in _FLOATS if not math.isfinite(getattr(f, n))), None)
+        if bad is not None:
+            return f'{bad} is {getattr(f, bad)}'
+    for names, low, high in ((_ANGLES, -MAX_HEADING, MAX_HEADING),
                              (_DISTANCES, 0.0, FEATURE_DISTANCE_LIMIT),
                              (('x', 'y'), -FEATURE_DISTANCE_LIMIT, FEATURE_DISTANCE_LIMIT),
-                             (_RATES, -FEATURE_RATE_LIMIT, FEATURE_RATE_LIMIT)):
+                             (_SPEEDS, -MAX_SPEED, MAX_SPEED),
+                             (('omega',), -MAX_OMEGA, MAX_OMEGA)):
         for name in names:
             if not low <= getattr(f, name) <= high:
                 return f'{name} is {getattr(f, name):g}, outside [{low:g}, {high:g}]'
