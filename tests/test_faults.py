@@ -13,8 +13,10 @@ from collections import Counter
 from collections.abc import Callable
 
 import pytest
+from conftest import ROS2
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
+from test_bridge import start_bridge
 from test_learner_graph import start_graph
 from test_processing import FLOAT_FIELDS, absurd_models, model
 
@@ -66,6 +68,50 @@ def test_a_restarted_simulator_is_heard_at_once_and_the_learner_carries_on(
     # After the restart nothing of the new run is refused but its first world model sent again.
     later = procs['worldmodel'].output().split('a new run')[-1]
     assert all(a == b for a, b in re.findall(r'stamp (\S+) after (\S+)\)', later)), later
+    assert watcher.spin_until(lambda: statuses[-1].total_steps > before.total_steps + 10, 10.0)
+    assert statuses[-1].episode >= before.episode
+    assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
+
+
+@pytest.fixture
+def ports(ros_domain: int) -> tuple[int, int]:
+    """(bridge port, robot port) of this test's own (test_bridge's numbering, offset by 5)."""
+    base = 24005 + 10 * ros_domain
+    return base, base + 1
+
+
+def test_a_rebooted_robot_is_heard_within_a_second_and_the_learner_carries_on(
+        spawn: Callable[..., Child], watcher: Watcher, ports: tuple[int, int]) -> None:
+    """The emulator behind the bridge killed and started again: its stamps and sequence restart."""
+    states: list[tuple[float, WorldState]] = []
+    models: list[tuple[float, WorldModel]] = []
+    statuses: list[LearnerStatus] = []
+    node = watcher.node
+    node.create_subscription(WorldState, WORLD_STATE,
+                             lambda m: states.append((time.monotonic(), m)), STREAM_QOS)
+    node.create_subscription(WorldModel, WORLD_MODEL,
+                             lambda m: models.append((time.monotonic(), m)), STREAM_QOS)
+    node.create_subscription(LearnerStatus, LEARNER_STATUS, statuses.append, STREAM_QOS)
+    procs = start_graph(spawn, watcher, None, [])
+    emulator_cmd = [ROS2, 'run', 'robot_bridge', 'robot_emulator', '--port', str(ports[1]),
+                    '--bridge-port', str(ports[0]), '--scenario', 'approachBall']
+    emulator = spawn('robot_emulator', *emulator_cmd)
+    start_bridge(spawn, ports)
+    assert watcher.spin_until(lambda: len(statuses) >= 40, 40.0), emulator.output()
+    before = statuses[-1]
+    emulator.stop()
+    assert watcher.spin_until(lambda: states and not states[-1][1].valid, 5.0)
+    count, heard = len(states), len(models)
+    spawn('robot_emulator_again', *emulator_cmd)
+    assert watcher.spin_until(lambda: any(m.valid for _, m in states[count:]), 30.0), (
+        procs['worldmodel'].output()[-2000:])
+    first_model_at = models[heard][0]
+    first_at, first = next((t, m) for t, m in states[count:] if m.valid)
+    assert first_at - first_model_at < 1.0
+    assert first.events & EVENT_SOURCE_CHANGED and first.source == 'robot/learner'
+    assert watcher.spin_until(lambda: time.monotonic() > first_at + 2.0, 5.0)
+    resumed = [m for t, m in states[count:] if m.valid and t <= first_at + 2.0]
+    assert len(resumed) >= 15, [m.cycle for m in resumed]
     assert watcher.spin_until(lambda: statuses[-1].total_steps > before.total_steps + 10, 10.0)
     assert statuses[-1].episode >= before.episode
     assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
