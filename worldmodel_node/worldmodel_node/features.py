@@ -71,6 +71,21 @@ def unsound_feature(f: Features) -> str | None:
         bad = next((n for n in _FLOATS if not math.isfinite(getattr(f, n))), None)
         if bad is not None:
             return f'{bad} is {getattr(f, bad)}'
+    if (max(abs(f.theta), abs(f.ball_angle), abs(f.opp_angle), abs(f.goal_angle),
+            abs(f.goal_left_angle), abs(f.goal_right_angle), abs(f.own_goal_angle)) > MAX_HEADING
+            or min(f.ball_dist, f.opp_dist, f.goal_dist, f.own_goal_dist) < 0.0
+            or max(f.ball_dist, f.opp_dist, f.goal_dist, f.own_goal_dist, abs(f.x), abs(f.y))
+            > FEATURE_DISTANCE_LIMIT
+            or max(abs(f.v), abs(f.ball_vx), abs(f.ball_vy)) > MAX_SPEED
+            or abs(f.omega) > MAX_OMEGA):
+        return _out_of_bounds(f)
+    if f.goals_for < 0 or f.goals_against < 0:
+        return f'goals {f.goals_for}:{f.goals_against} are negative'
+    return None
+
+
+def _out_of_bounds(f: Features) -> str:
+    """Which feature lies outside its bound (unsound_feature found that one does)."""
     for names, low, high in ((_ANGLES, -MAX_HEADING, MAX_HEADING),
                              (_DISTANCES, 0.0, FEATURE_DISTANCE_LIMIT),
                              (('x', 'y'), -FEATURE_DISTANCE_LIMIT, FEATURE_DISTANCE_LIMIT),
@@ -79,9 +94,7 @@ def unsound_feature(f: Features) -> str | None:
         for name in names:
             if not low <= getattr(f, name) <= high:
                 return f'{name} is {getattr(f, name):g}, outside [{low:g}, {high:g}]'
-    if f.goals_for < 0 or f.goals_against < 0:
-        return f'goals {f.goals_for}:{f.goals_against} are negative'
-    return None
+    return 'a feature is out of bounds'  # not reached: the caller found one
 
 
 def compute_features(model: WorldModel, field: FieldConfig,

@@ -110,6 +110,10 @@ def validate(model: WorldModel, config: ProcessingConfig) -> Rejected | None:
 
 def _non_finite(m: WorldModel) -> Rejected | None:
     """The first float that is NaN or infinite (own fields, then the opponents')."""
+    total = m.stamp + m.x + m.y + m.theta + m.v + m.omega + m.ball_x + m.ball_y + m.ball_vx \
+        + m.ball_vy + sum(o.x + o.y + o.theta + o.vx + o.vy for o in m.opponents)
+    if math.isfinite(total):  # the common case, in one sum; big finite terms may overflow it
+        return None
     bad = next((n for n in _FLOATS if not math.isfinite(getattr(m, n))), None)
     if bad is not None:
         return Rejected(NON_FINITE, f'{bad} is {getattr(m, bad)}')
@@ -146,10 +150,11 @@ def _out_of_field(m: WorldModel, config: ProcessingConfig) -> Rejected | None:
     places = [('', m.x, m.y)]
     if m.ball_visible:
         places.append(('ball_', m.ball_x, m.ball_y))
-    places += [(f'opponents[{i}].', o.x, o.y) for i, o in enumerate(m.opponents)]
+    places += [(i, o.x, o.y) for i, o in enumerate(m.opponents)]
     margin = config.field_margin
-    for prefix, x, y in places:
+    for where, x, y in places:
         if not config.field.inside(x, y, margin):
+            prefix = where if isinstance(where, str) else f'opponents[{where}].'
             return Rejected(OUT_OF_FIELD, f'{prefix}x, {prefix}y = ({x:.3g}, {y:.3g}) m: outside '
                                           f'the field and its {margin:g} m margin')
     return None
@@ -157,20 +162,20 @@ def _out_of_field(m: WorldModel, config: ProcessingConfig) -> Rejected | None:
 
 def _bad_motion(m: WorldModel) -> Rejected | None:
     """The first heading beyond [-pi, pi], speed beyond MAX_SPEED or turn beyond MAX_OMEGA."""
-    headings = [('theta', m.theta)]
-    headings += [(f'opponents[{i}].theta', o.theta) for i, o in enumerate(m.opponents)]
-    for name, theta in headings:
+    for i, theta in enumerate([m.theta] + [o.theta for o in m.opponents]):
         if abs(theta) > MAX_HEADING:
+            name = 'theta' if i == 0 else f'opponents[{i - 1}].theta'
             return Rejected(BAD_VALUE, f'{name} {theta:.6g} rad is outside [-pi, pi]')
     if abs(m.omega) > MAX_OMEGA:
         return Rejected(BAD_VALUE, f'omega {m.omega:.3g} rad/s is beyond {MAX_OMEGA:.3g} rad/s')
     speeds = [('v', abs(m.v))]
     if m.ball_visible:
         speeds.append(('ball_vx, ball_vy', math.hypot(m.ball_vx, m.ball_vy)))
-    speeds += [(f'opponents[{i}].vx, opponents[{i}].vy', math.hypot(o.vx, o.vy))
-               for i, o in enumerate(m.opponents)]
-    for name, speed in speeds:
+    speeds += [(i, math.hypot(o.vx, o.vy)) for i, o in enumerate(m.opponents)]
+    for which, speed in speeds:
         if speed > MAX_SPEED:
+            name = (which if isinstance(which, str)
+                    else f'opponents[{which}].vx, opponents[{which}].vy')
             return Rejected(BAD_VALUE, f'{name}: {speed:.3g} m/s is beyond {MAX_SPEED:g} m/s')
     return None
 
