@@ -9,8 +9,11 @@ from collections.abc import Callable
 
 import pytest
 from conftest import ROS2, wait_until
+from diagnostic_msgs.msg import DiagnosticArray
+from listeners import Watcher
 
 from soccer_bringup.processes import Child
+from worldmodel_node.topics import DIAGNOSTICS
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -75,3 +78,27 @@ def test_ctrl_c_ends_every_node_cleanly(package: str, executable: str, times: in
         time.sleep(0.1 * attempt)  # a different moment of the spin each time
         assert node.stop() == 0, node.output()
         assert 'Traceback' not in node.output() and 'RCLError' not in node.output()
+
+
+@pytest.mark.parametrize(('package', 'executable', 'status'), [
+    ('worldmodel_node', 'worldmodel_node', 'worldmodel_node: input'),
+    ('learner_node', 'learner_node', 'learner_node: input'),
+    ('robot_bridge', 'robot_bridge', 'robot_bridge: link')])
+def test_diagnostics_period_set_at_run_time_takes_effect(
+        package: str, executable: str, status: str, spawn: Callable[..., Child],
+        watcher: Watcher, ros_env: dict[str, str]) -> None:
+    arrivals: list[float] = []
+    watcher.node.create_subscription(
+        DiagnosticArray, DIAGNOSTICS,
+        lambda m: arrivals.extend(time.monotonic() for s in m.status if s.name == status), 10)
+    ports = ['--ros-args', '-p', f'local_port:={_free_udp_port()}',
+             '-p', f'robot_port:={_free_udp_port()}'] if package == 'robot_bridge' else []
+    node = spawn(executable, ROS2, 'run', package, executable, *ports)
+    assert watcher.spin_until(lambda: len(arrivals) >= 2, 30.0), node.output()
+    result = subprocess.run([ROS2, 'param', 'set', f'/{executable}', 'diagnostics_period',
+                             '0.1'], capture_output=True, text=True, env=ros_env, timeout=60)
+    assert result.returncode == 0, result.stderr
+    count = len(arrivals)
+    assert watcher.spin_until(lambda: len(arrivals) >= count + 12, 5.0), arrivals[-5:]
+    fast = arrivals[-10:]
+    assert (fast[-1] - fast[0]) / 9 < 0.4  # every 0.1 s now, not every 1 s

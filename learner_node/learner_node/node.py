@@ -32,7 +32,7 @@ from learner_node.skills import SKILL_NAMES
 from soccer_interfaces.msg import Command, EpisodeSummary, LearnerStatus, WorldState
 from soccer_interfaces.srv import SaveCheckpoint
 from worldmodel_node.msgconv import to_uint, world_state_from_msg
-from worldmodel_node.node_support import declare, diagnostics, run_node
+from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
 from worldmodel_node.processing import WorldStateData
 from worldmodel_node.topics import (
     CMD_VEL,
@@ -70,8 +70,6 @@ class LearnerNode(Node):
         self._every = declare(self, 'checkpoint_every', 10,
                               'Save every N finished episodes (0: only on shutdown and request).',
                               low=0, high=1_000_000)
-        period = declare(self, 'diagnostics_period', 1.0,
-                         'Seconds between diagnostics messages.', low=0.1, high=60.0)
         config = AgentConfig(**switches)
         config.skill_params = replace(config.skill_params, epsilon=skill_eps)
         config.selection_params = replace(config.selection_params, epsilon=selection_eps)
@@ -100,7 +98,7 @@ class LearnerNode(Node):
         self.publish_failures = 0
         """Messages that could not be built or published (logged, never fatal)."""
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
-        self.create_timer(period, self._publish_diagnostics)
+        diagnostics_timer(self, self._publish_diagnostics)
         self.get_logger().info(f'learning: skills {config.learn_skills}, selection '
                                f'{config.learn_selection}, random {config.random_selection}')
 

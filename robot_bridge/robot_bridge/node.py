@@ -27,7 +27,7 @@ from robot_bridge.link import RobotLink
 from robot_bridge.protocol import REASONS, RobotCommand
 from soccer_interfaces.msg import Command, WorldModel
 from worldmodel_node.msgconv import world_model_to_msg
-from worldmodel_node.node_support import declare, diagnostics, run_node
+from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
 from worldmodel_node.topics import COMMAND, COMMAND_QOS, DIAGNOSTICS, STREAM_QOS, WORLD_MODEL
 
 STOP_PERIOD = 0.1
@@ -62,8 +62,6 @@ class RobotBridge(Node):
             self, 'link_timeout', 0.5,
             'Seconds without a world model before the link is reported stale.',
             low=0.05, high=10.0)
-        period = declare(self, 'diagnostics_period', 1.0, 'Seconds between diagnostics.',
-                         low=0.1, high=60.0)
         self.source = f'robot/{name}'
         try:
             self.link = RobotLink((address, port), (local_address, local_port),
@@ -83,7 +81,7 @@ class RobotBridge(Node):
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
         self.create_timer(WATCHDOG_PERIOD, self._watchdog)
-        self.create_timer(period, self._publish_diagnostics)
+        diagnostics_timer(self, self._publish_diagnostics)
         self._running = True
         self._reader = threading.Thread(target=self._receive, daemon=True)
         self._reader.start()

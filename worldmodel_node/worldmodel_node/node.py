@@ -21,7 +21,7 @@ from rclpy.parameter import Parameter
 
 from soccer_interfaces.msg import WorldModel, WorldState
 from worldmodel_node.msgconv import world_model_from_msg, world_state_to_msg
-from worldmodel_node.node_support import declare, diagnostics, run_node
+from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
 from worldmodel_node.processing import (
     AUTO,
     BAD_VALUE,
@@ -52,8 +52,6 @@ class WorldModelNode(Node):
                          low=0.0, high=5.0)
         memory = declare(self, 'ball_memory', 1.0,
                          'Seconds an unseen ball is remembered.', low=0.0, high=10.0)
-        period = declare(self, 'diagnostics_period', 1.0,
-                         'Seconds between diagnostics messages.', low=0.1, high=60.0)
         self._config = ProcessingConfig(stale_timeout=stale, field_margin=margin,
                                         ball_memory=memory)
         self.processor = WorldModelProcessor(self._config, source=source)
@@ -64,7 +62,7 @@ class WorldModelNode(Node):
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
         self.create_timer(STALE_POLL, self._on_stale_check)
-        self.create_timer(period, self._publish_diagnostics)
+        diagnostics_timer(self, self._publish_diagnostics)
         self.get_logger().info(f'following source {source!r}')
 
     def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:

@@ -22,6 +22,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
 
 USAGE_ERROR = 2
@@ -69,6 +70,23 @@ def diagnostics(node: Node, level: bytes, name: str, hardware_id: str, message: 
     array = DiagnosticArray(status=[status])
     array.header.stamp = node.get_clock().now().to_msg()
     return array
+
+
+DIAGNOSTICS_PERIOD = 1.0
+"""Default seconds between a node's /diagnostics messages."""
+
+
+def diagnostics_timer(node: Node, publish: Callable[[], None]) -> None:
+    """Declare ``diagnostics_period`` and call ``publish`` at that period, set at run time too."""
+    period = declare(node, 'diagnostics_period', DIAGNOSTICS_PERIOD,
+                     'Seconds between diagnostics messages.', low=0.1, high=60.0)
+    timer = node.create_timer(period, publish)
+
+    def follow(params: list[Parameter]) -> None:
+        for p in params:
+            if p.name == 'diagnostics_period':
+                timer.timer_period_ns = int(p.value * 1e9)
+    node.add_post_set_parameters_callback(follow)
 
 
 def parameter_help(declared: Sequence[Declared]) -> str:
