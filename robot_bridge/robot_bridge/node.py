@@ -22,6 +22,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from robot_bridge.link import RobotLink
 from robot_bridge.protocol import REASONS, RobotCommand
@@ -82,12 +83,21 @@ class RobotBridge(Node):
         self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
         self.create_timer(WATCHDOG_PERIOD, self._watchdog)
         diagnostics_timer(self, self._publish_diagnostics)
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         self._running = True
         self._reader = threading.Thread(target=self._receive, daemon=True)
         self._reader.start()
         self.get_logger().info(f'bridging {self.source}: robot {self.link.robot[0]}:'
                                f'{self.link.robot[1]}, listening on {local_address}:'
                                f'{local_port}')
+
+    def _on_parameters_set(self, params: list[Parameter]) -> None:
+        """The watchdogs follow their timeouts at once; the link forgets after link_timeout."""
+        for p in params:
+            if p.name == 'command_timeout':
+                self._command_timeout = p.value
+            elif p.name == 'link_timeout':
+                self._link_timeout = self.link.restart_after = p.value
 
     def _receive(self) -> None:
         """Reader thread: publish each accepted world model as it arrives."""

@@ -79,7 +79,7 @@ class WorldModelNode(Node):
                 self.get_logger().info(f'following source {p.value!r}')
             elif p.name in {'stale_timeout', 'field_margin', 'ball_memory'}:
                 self._config = replace(self._config, **{p.name: p.value})
-                self.processor.config = self._config
+                self.processor.configure(self._config)
 
     def _on_world_model(self, msg: WorldModel) -> None:
         now = time.monotonic()

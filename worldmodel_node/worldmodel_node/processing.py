@@ -235,6 +235,11 @@ class WorldModelProcessor:
         self._last_time = -math.inf
         self._stale = False
 
+    def configure(self, config: ProcessingConfig) -> None:
+        """Check and track by ``config`` from the next world model on (the ball's track kept)."""
+        self.config = config
+        self._tracker.config = config
+
     def set_source(self, source: str) -> None:
         """Change the source policy ('auto' or a source id); takes effect with the next model."""
         self.source_policy = source

@@ -1,0 +1,78 @@
+"""Parameters set at run time take effect at once: each node's adapter, in this process."""
+
+from __future__ import annotations
+
+import socket
+import time
+from collections.abc import Iterator
+
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from test_processing import model
+
+from robot_bridge.node import RobotBridge
+from worldmodel_node.node import WorldModelNode
+from worldmodel_node.processing import OTHER_SOURCE, OUT_OF_FIELD, Rejected
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
+
+
+@pytest.fixture
+def ros(ros_domain: int) -> Iterator[None]:
+    """The default rclpy context for nodes built here; the bridge on ports of its own."""
+    rclpy.init(args=['--ros-args', '-p', f'local_port:={_free_udp_port()}',
+                     '-p', f'robot_port:={_free_udp_port()}'])
+    yield
+    rclpy.try_shutdown()
+
+
+def _set(node: rclpy.node.Node, name: str, value: object) -> None:
+    result = node.set_parameters([Parameter(name, value=value)])[0]
+    assert result.successful, result.reason
+
+
+def test_the_world_model_nodes_parameters_take_effect(ros: None) -> None:
+    node = WorldModelNode()
+    try:
+        p = node.processor
+        assert not isinstance(p.process(model(stamp=1.0, x=4.6, y=1.5), 1.0), Rejected)
+        _set(node, 'field_margin', 0.0)
+        assert p.process(model(stamp=1.1, x=4.6, y=1.5), 1.1).reason == OUT_OF_FIELD
+        # The ball out of view for 0.5 s: remembered for 1 s, then for 0.2 s only.
+        p.process(model(stamp=1.2), 1.2)
+        assert p.process(model(stamp=1.7, ball_visible=False), 1.7).features.ball_remembered
+        _set(node, 'ball_memory', 0.2)
+        p.process(model(stamp=1.8), 1.8)
+        assert not p.process(model(stamp=2.3, ball_visible=False), 2.3).features.ball_remembered
+        # Silent for 1 s: stale with 0.3 s, not with 5 s.
+        assert p.check_stale(3.3) is not None
+        p.process(model(stamp=3.4), 3.4)
+        _set(node, 'stale_timeout', 5.0)
+        assert p.check_stale(4.4) is None
+        _set(node, 'source', 'sim/other')
+        assert p.process(model(stamp=4.5), 4.5).reason == OTHER_SOURCE
+    finally:
+        node.destroy_node()
+
+
+def test_the_bridges_timeouts_take_effect(ros: None) -> None:
+    node = RobotBridge()
+    try:
+        node._last_command = time.monotonic() - 1.0  # a second without commands
+        node._watchdog()
+        assert node.stop_commands == 1  # command_timeout 0.3 s
+        _set(node, 'command_timeout', 5.0)
+        node._last_stop = 0.0
+        node._watchdog()
+        assert node.stop_commands == 1
+        _set(node, 'link_timeout', 2.0)
+        assert node.link.restart_after == 2.0 and node._link_timeout == 2.0
+    finally:
+        node.destroy_node()
