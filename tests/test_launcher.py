@@ -98,7 +98,7 @@ def test_the_launch_file_starts_the_launchers_graph(monkeypatch: pytest.MonkeyPa
     for spec in describe(options):
         expected.append(('after' if spec.after_graph else 'now', {
             'package': spec.package, 'executable': spec.executable, 'name': spec.name,
-            'parameters': [spec.parameters]}))
+            'parameters': [str(spec.params_file), spec.parameters]}))
     assert [(when, {k: v for k, v in kw.items() if k not in ('output', 'on_exit')}
              if isinstance(kw, dict) else kw) for when, kw in processes] == expected
     assert all(type(kw['on_exit']).__name__ == 'Shutdown'

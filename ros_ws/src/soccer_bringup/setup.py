@@ -1,5 +1,7 @@
 """Packaging of soccer_bringup (ament_python): colcon builds it into lib/soccer_bringup/."""
 
+from glob import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = 'soccer_bringup'
@@ -12,6 +14,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/launch', ['launch/soccer.launch.py']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,

@@ -34,7 +34,8 @@ def _graph(context: LaunchContext) -> list:
         actions.append(ExecuteProcess(cmd=['ros2', *record], name='recorder', output='screen'))
     for spec in describe(options):
         node = Node(package=spec.package, executable=spec.executable, name=spec.name,
-                    parameters=[spec.parameters], output='screen',
+                    parameters=[str(spec.params_file), spec.parameters],
+                    output='screen',
                     on_exit=Shutdown(reason=f'{spec.name} exited'))
         actions.append(TimerAction(period=SIMULATOR_DELAY, actions=[node])
                        if spec.after_graph else node)

@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from sim_node.config import KICKERS
 from sim_node.scenarios import SCENARIOS
+from soccer_ros2cli.api.ament import package_prefix
+
+PACKAGE = 'soccer_bringup'
 
 SOURCES = ('sim', 'external')
 """sim: start the simulator; external: world models come from elsewhere (robot bridge, bag)."""
@@ -100,13 +104,26 @@ class NodeSpec:
     after_graph: bool = False
     """Start once the others are connected, so that no first message is lost."""
 
+    @property
+    def params_file(self) -> Path:
+        """The node's parameter file (config/<executable>.yaml); ``parameters`` override it."""
+        return config_file(self.executable)
+
     def command(self, ros2: str) -> list[str]:
         """The ``ros2 run`` command line of this process."""
         cmd = [ros2, 'run', self.package, self.executable, '--ros-args',
-               '-r', f'__node:={self.name}']
+               '-r', f'__node:={self.name}', '--params-file', str(self.params_file)]
         for key, value in self.parameters.items():
             cmd += ['-p', f'{key}:={format_value(value)}']
         return cmd
+
+
+def config_file(executable: str) -> Path:
+    """Where soccer_bringup installs the parameter file of a node (share/.../config)."""
+    prefix = package_prefix(PACKAGE)
+    if prefix is None:
+        raise RuntimeError(f'{PACKAGE} is not installed: run make setup')
+    return prefix / 'share' / PACKAGE / 'config' / f'{executable}.yaml'
 
 
 def option_text(value: Value) -> str:
