@@ -98,7 +98,7 @@ class LearnerNode(Node):
         self.publish_failures = 0
         """Messages that could not be built or published (logged, never fatal)."""
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
-        diagnostics_timer(self, self._publish_diagnostics)
+        self._diagnostics_timer = diagnostics_timer(self, self._publish_diagnostics)
         self.get_logger().info(f'learning: skills {config.learn_skills}, selection '
                                f'{config.learn_selection}, random {config.random_selection}')
 

@@ -82,7 +82,7 @@ class RobotBridge(Node):
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
         self.create_timer(WATCHDOG_PERIOD, self._watchdog)
-        diagnostics_timer(self, self._publish_diagnostics)
+        self._diagnostics_timer = diagnostics_timer(self, self._publish_diagnostics)
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self._running = True
         self._reader = threading.Thread(target=self._receive, daemon=True)

@@ -62,7 +62,7 @@ class WorldModelNode(Node):
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
         self.create_timer(STALE_POLL, self._on_stale_check)
-        diagnostics_timer(self, self._publish_diagnostics)
+        self._diagnostics_timer = diagnostics_timer(self, self._publish_diagnostics)
         self.get_logger().info(f'following source {source!r}')
 
     def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:

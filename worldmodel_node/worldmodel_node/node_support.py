@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.timer import Timer
 from rclpy.utilities import remove_ros_args
 
 USAGE_ERROR = 2
@@ -76,7 +77,7 @@ DIAGNOSTICS_PERIOD = 1.0
 """Default seconds between a node's /diagnostics messages."""
 
 
-def diagnostics_timer(node: Node, publish: Callable[[], None]) -> None:
+def diagnostics_timer(node: Node, publish: Callable[[], None]) -> Timer:
     """Declare ``diagnostics_period`` and call ``publish`` at that period, set at run time too."""
     period = declare(node, 'diagnostics_period', DIAGNOSTICS_PERIOD,
                      'Seconds between diagnostics messages.', low=0.1, high=60.0)
@@ -87,6 +88,7 @@ def diagnostics_timer(node: Node, publish: Callable[[], None]) -> None:
             if p.name == 'diagnostics_period':
                 timer.timer_period_ns = int(p.value * 1e9)
     node.add_post_set_parameters_callback(follow)
+    return timer
 
 
 def parameter_help(declared: Sequence[Declared]) -> str:
