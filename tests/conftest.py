@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import itertools
 import os
+import socket
 import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+import rclpy
 from listeners import Listener, Watcher
 
 from soccer_bringup.processes import Child
@@ -96,3 +98,21 @@ def watcher(ros_domain: int) -> Iterator[Watcher]:
     node = Watcher()
     yield node
     node.close()
+
+
+def bridge_ports_args() -> list[str]:
+    """``-p`` arguments giving robot_bridge two free loopback UDP ports of its own."""
+    ports = []
+    for _ in range(2):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.bind(('127.0.0.1', 0))
+            ports.append(probe.getsockname()[1])
+    return ['-p', f'local_port:={ports[0]}', '-p', f'robot_port:={ports[1]}']
+
+
+@pytest.fixture
+def in_process(ros_domain: int) -> Iterator[None]:
+    """The default rclpy context, for the project's nodes built in the test (quiet logs)."""
+    rclpy.init(args=['--ros-args', '--log-level', 'fatal', *bridge_ports_args()])
+    yield
+    rclpy.try_shutdown()

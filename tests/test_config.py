@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import socket
-from collections.abc import Iterator
-
 import pytest
-import rclpy
 import yaml
 
 from learner_node.node import LearnerNode
@@ -22,24 +18,9 @@ NODES = {'sim_node': SimNode, 'worldmodel_node': WorldModelNode, 'learner_node':
          'robot_bridge': RobotBridge}
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
-
-
-@pytest.fixture
-def ros(ros_domain: int) -> Iterator[None]:
-    """The default rclpy context for nodes built here; the bridge on ports of its own."""
-    rclpy.init(args=['--ros-args', '--log-level', 'fatal', '-p',
-                     f'local_port:={_free_udp_port()}', '-p', f'robot_port:={_free_udp_port()}'])
-    yield
-    rclpy.try_shutdown()
-
-
 @pytest.mark.parametrize('name', list(NODES))
 def test_each_config_file_lists_every_declared_parameter_with_its_default(
-        name: str, ros: None) -> None:
+        name: str, in_process: None) -> None:
     node_support._declared.clear()
     node = NODES[name]()
     try:

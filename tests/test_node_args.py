@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import socket
 import subprocess
 import time
 from collections.abc import Callable
 
 import pytest
-from conftest import ROS2, wait_until
+from conftest import ROS2, bridge_ports_args, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
 
@@ -54,12 +53,6 @@ def test_unknown_arguments_and_bad_parameters_are_one_line_errors(
     assert parameter in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
-
-
 READY = {'sim_node': 'simulating', 'worldmodel_node': 'following source',
          'learner_node': 'learning:', 'robot_bridge': 'bridging'}
 
@@ -70,8 +63,7 @@ def test_ctrl_c_ends_every_node_cleanly(package: str, executable: str, times: in
                                         spawn: Callable[..., Child]) -> None:
     """SIGINT at any moment of spinning: exit 0, no traceback (it once raced in rclpy.spin)."""
     for attempt in range(times):
-        ports = ['--ros-args', '-p', f'local_port:={_free_udp_port()}',
-                 '-p', f'robot_port:={_free_udp_port()}'] if package == 'robot_bridge' else []
+        ports = ['--ros-args', *bridge_ports_args()] if package == 'robot_bridge' else []
         node = spawn(f'{executable}{attempt}', ROS2, 'run', package, executable, *ports)
         assert wait_until(lambda node=node: READY[package] in node.output(), 30.0), (
             node.output())
@@ -91,8 +83,7 @@ def test_diagnostics_period_set_at_run_time_takes_effect(
     watcher.node.create_subscription(
         DiagnosticArray, DIAGNOSTICS,
         lambda m: arrivals.extend(time.monotonic() for s in m.status if s.name == status), 10)
-    ports = ['--ros-args', '-p', f'local_port:={_free_udp_port()}',
-             '-p', f'robot_port:={_free_udp_port()}'] if package == 'robot_bridge' else []
+    ports = ['--ros-args', *bridge_ports_args()] if package == 'robot_bridge' else []
     node = spawn(executable, ROS2, 'run', package, executable, *ports)
     assert watcher.spin_until(lambda: len(arrivals) >= 2, 30.0), node.output()
     result = subprocess.run([ROS2, 'param', 'set', f'/{executable}', 'diagnostics_period',

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import socket
 import time
-from collections.abc import Iterator
 
 import pytest
 import rclpy
@@ -21,27 +19,12 @@ from worldmodel_node.processing import OTHER_SOURCE, OUT_OF_FIELD, Rejected
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 
 
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
-
-
-@pytest.fixture
-def ros(ros_domain: int) -> Iterator[None]:
-    """The default rclpy context for nodes built here; the bridge on ports of its own."""
-    rclpy.init(args=['--ros-args', '-p', f'local_port:={_free_udp_port()}',
-                     '-p', f'robot_port:={_free_udp_port()}'])
-    yield
-    rclpy.try_shutdown()
-
-
 def _set(node: rclpy.node.Node, name: str, value: object) -> None:
     result = node.set_parameters([Parameter(name, value=value)])[0]
     assert result.successful, result.reason
 
 
-def test_the_world_model_nodes_parameters_take_effect(ros: None) -> None:
+def test_the_world_model_nodes_parameters_take_effect(in_process: None) -> None:
     node = WorldModelNode()
     try:
         p = node.processor
@@ -65,7 +48,7 @@ def test_the_world_model_nodes_parameters_take_effect(ros: None) -> None:
         node.destroy_node()
 
 
-def test_the_bridges_timeouts_take_effect(ros: None) -> None:
+def test_the_bridges_timeouts_take_effect(in_process: None) -> None:
     node = RobotBridge()
     try:
         node._last_command = time.monotonic() - 1.0  # a second without commands
@@ -111,7 +94,7 @@ LEARNER_EFFECTS = {
 @pytest.mark.parametrize(('make', 'effects'), [(SimNode, SIM_EFFECTS),
                                                (LearnerNode, LEARNER_EFFECTS)])
 def test_every_run_time_parameter_of_the_simulator_and_learner_takes_effect(
-        ros: None, make: type, effects: dict) -> None:
+        in_process: None, make: type, effects: dict) -> None:
     """Each parameter that is not read-only is listed here with what it changes."""
     node = make()
     try:
