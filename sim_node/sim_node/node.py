@@ -48,6 +48,8 @@ from worldmodel_node.topics import (
 )
 
 MODES = ('realtime', 'lockstep')
+CONNECT_SETTLE = 0.5
+"""Seconds the world_model readers must stay matched before the first cycle goes to them."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
 
@@ -117,6 +119,8 @@ class SimNode(Node):
         self._listeners_at_publish = 0
         self._started = False
         """Realtime: whether the first cycle has gone out to its readers."""
+        self._connected_since: float | None = None
+        """Since when the readers have been matched without a break (monotonic seconds)."""
 
         self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
         self._clock_pub = self.create_publisher(Clock, CLOCK, CLOCK_QOS)
@@ -239,14 +243,14 @@ class SimNode(Node):
         """Realtime: run a cycle. Lockstep: proceed with a stop when the answer is overdue."""
         if self._mode == 'realtime' and not self._started:
             # Hold the first cycle until its readers are there, then send it again for them.
-            if self._pub.get_subscription_count() >= self._min_subscribers:
+            if self._settled(self._pub.get_subscription_count() >= self._min_subscribers):
                 self._started = True
                 self._publish(self._world.observe())
         elif self._mode == 'realtime':
             if self._world.time - self._command_time > self._command_timeout:
                 self._command = (0.0, 0.0, False)
             self._cycle()
-        elif not self._connected():
+        elif not self._settled(self._connected()):
             # Nobody listens or answers yet (or any more): hold the cycle, do not step blindly.
             self._listeners_at_publish = 0
         elif self._listeners_at_publish == 0:
@@ -260,6 +264,22 @@ class SimNode(Node):
                 throttle_duration_sec=5.0)
             self._command = (0.0, 0.0, False)
             self._cycle()
+
+    def _settled(self, connected: bool) -> bool:
+        """Whether the readers have been matched for CONNECT_SETTLE seconds on end.
+
+        This side counts a subscription as matched once it knows of it, which can be before
+        the subscription's side knows of this publisher; what is published in between never
+        reaches it (a recorder missed the first 4 to 27 cycles of a fast lockstep graph on a
+        loaded machine). Both sides' discovery ends within the settle time.
+        """
+        now = time.monotonic()
+        if not connected:
+            self._connected_since = None
+            return False
+        if self._connected_since is None:
+            self._connected_since = now
+        return now - self._connected_since >= CONNECT_SETTLE
 
     def _connected(self) -> bool:
         """Lockstep: world_model has its subscribers and someone publishes commands."""
