@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 from pathlib import Path
@@ -11,6 +12,7 @@ from conftest import ROS2
 
 from soccer_interfaces.msg import Command, LearnerStatus, Opponent, WorldModel
 from soccer_ros2cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
+from soccer_ros2cli.main import build_parser, commands, main
 
 
 def ros2(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
@@ -48,7 +50,7 @@ def test_unknown_command_names_what_is_supported() -> None:
     result = ros2('launch', 'x', 'y')
     assert result.returncode == 2
     assert "invalid choice: 'launch'" in result.stderr
-    assert 'supports: run, pkg, node, topic, param, bag' in result.stderr
+    assert 'supports: run, pkg, node, topic, service, param, interface, bag' in result.stderr
 
 
 def test_run_passes_arguments_through(tmp_path: Path) -> None:
@@ -87,7 +89,7 @@ def test_yaml_of_sequences_and_truncation() -> None:
     text = to_yaml(msg, truncate_length=2)
     assert 'opponents:\n- id: 0\n' in text
     assert text.count('- id:') == 2 and "- '...'" in text
-    assert ("opponents: '<sequence type: soccer_interfaces/Opponent, length: 3>'"
+    assert ("opponents: '<sequence type: soccer_interfaces/msg/Opponent, length: 3>'"
             in to_yaml(msg, no_arr=True))
 
 
@@ -122,3 +124,61 @@ def test_import_type_forms_and_errors() -> None:
         import_type('soccer_interfaces/msg/Nope')
     with pytest.raises(MessageError, match='pkg/msg/Type'):
         import_type('Command')
+
+
+def test_every_verb_answers_help_with_its_usage(capsys: pytest.CaptureFixture[str]) -> None:
+    """``ros2 CMD [VERB] --help`` prints the usage and exits 0, for every command and verb."""
+    parser = build_parser(commands())
+    for name, command in parser.command_parsers.items():
+        verbs = [action for action in command._actions
+                 if isinstance(action, argparse._SubParsersAction)]
+        for argv in [[name], *([name, verb] for action in verbs for verb in action.choices)]:
+            with pytest.raises(SystemExit) as exit_:
+                main([*argv, '--help'])
+            out = capsys.readouterr().out
+            assert exit_.value.code == 0, argv
+            assert out.startswith(f'usage: ros2 {" ".join(argv)} '), (argv, out)
+
+
+def test_a_command_without_verb_prints_its_help(capsys: pytest.CaptureFixture[str]) -> None:
+    """As ros2cli's command extensions: no verb, the command's help and exit status 0."""
+    for name in ('node', 'topic', 'service', 'param', 'interface', 'pkg'):
+        assert main([name]) == 0
+        assert capsys.readouterr().out.startswith(f'usage: ros2 {name} ')
+    assert main([]) == 0
+    assert capsys.readouterr().out.startswith('usage: ros2 ')
+
+
+@pytest.mark.parametrize(('argv', 'message'), [
+    (['service', 'call', '/x', 'nope_pkg/srv/Nope'], 'The passed service type is invalid\n'),
+    (['service', 'call', '/x', 'soccer_interfaces/msg/Command'],
+     'The passed type is not a service\n'),
+    (['service', 'call', '/x', 'soccer_interfaces/srv/ResetEpisode', '{seed: [1'],
+     'the values are not valid YAML'),
+    (['service', 'call', '/x', 'soccer_interfaces/srv/ResetEpisode', '{speed: 1}'],
+     "Failed to populate field 'speed'"),
+    (['topic', 'echo', '/x', '--field', '.'], "Invalid field value '.'\n"),
+    (['topic', 'echo', '/x', 'nope_pkg/msg/Nope'], 'The passed message type is invalid\n'),
+    (['topic', 'echo', '/x', 'std_msgs/msg/String', '--filter', 'm.data +'],
+     "Invalid filter expression 'm.data +'"),
+    (['topic', 'pub', '/x', 'std_msgs/msg/String', '{data: 1}'], "'data'"),
+    (['topic', 'echo', 'bad name!', 'std_msgs/msg/String'], 'topic name'),
+    (['interface', 'proto', 'nope_pkg/msg/Nope'], 'is invalid or not installed\n'),
+    (['param', 'load', '/nobody', 'x.yaml', '--spin-time', '0', '--timeout', '0'],
+     'Node not found\n'),
+])
+def test_refusals_are_one_clear_line_and_exit_one(argv: list[str], message: str) -> None:
+    """The message's first line says what (a YAML error goes on to show where)."""
+    result = ros2(*argv)
+    assert result.returncode == 1, result
+    assert 'Traceback' not in result.stderr, result.stderr
+    assert message.rstrip('\n') in result.stderr.splitlines()[0], result.stderr
+
+
+def test_unknown_verbs_and_options_are_refused_by_argparse() -> None:
+    """As ros2cli (argparse): exit status 2, naming what is supported."""
+    unknown = ros2('topic', 'bw', '/x')
+    assert unknown.returncode == 2
+    assert "invalid choice: 'bw'" in unknown.stderr and "'echo'" in unknown.stderr
+    option = ros2('service', 'call', '/x', 'std_srvs/srv/Empty', '--timeout', '1')
+    assert option.returncode == 2 and 'unrecognized arguments: --timeout' in option.stderr

@@ -81,16 +81,20 @@ def test_param_get_set_changes_a_running_node(
     # Twice the 10 Hz (its precision is test_sim_node's; here the change is what counts).
     assert (c1 - c0) / (t1 - t0) == pytest.approx(20.0, rel=0.1)
 
+    # A refused value is reported on stderr and, as ros2param's set verb returns nothing
+    # then, the exit status is 0 (jazzy: ros2param/verb/set.py).
     refused = ros2(ros_env, 'param', 'set', '/sim_node', 'real_time_factor', '50.0')
-    assert refused.returncode == 1 and 'Setting parameter failed' in refused.stderr
+    assert refused.returncode == 0 and refused.stdout == ''
+    assert refused.stderr.startswith('Setting parameter failed: ')
     assert 'out of range' in refused.stderr
     huge = ros2(ros_env, 'param', 'set', '/sim_node', 'episode_timeout', '9' * 20)
     assert (huge.returncode, huge.stderr) == (
-        1, f'Setting parameter failed: {"9" * 20} does not fit a 64-bit integer\n')
+        0, f'Setting parameter failed: {"9" * 20} does not fit a 64-bit integer\n')
     read_only = ros2(ros_env, 'param', 'set', '/sim_node', 'seed', '4')
-    assert read_only.returncode == 1 and 'read-only' in read_only.stderr
+    assert read_only.returncode == 0 and 'read-only' in read_only.stderr
+    # With a node named, ros2param lists its parameters without a '/node:' line.
     listing = ros2(ros_env, 'param', 'list', '/sim_node').stdout.split('\n')
-    assert listing[0] == '/sim_node:' and '  real_time_factor' in listing
+    assert listing[0] == '  auto_reset' and '  real_time_factor' in listing
     assert ros2(ros_env, 'param', 'get', '/nobody', 'x', '--timeout', '1').stderr == \
         'Node not found\n'
 

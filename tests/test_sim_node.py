@@ -133,7 +133,7 @@ def test_scenario_and_kicker_parameters_are_checked(spawn: Callable[..., Child],
                                                     ros_env: dict[str, str]) -> None:
     start_sim(spawn)
     refused = ros2(ros_env, 'param', 'set', '/sim_node', 'scenario', 'basketball')
-    assert refused.returncode == 1 and 'scenario must be one of' in refused.stderr
+    assert refused.returncode == 0 and 'scenario must be one of' in refused.stderr  # as Jazzy
     assert ros2(ros_env, 'param', 'set', '/sim_node', 'kicker', 'strong').returncode == 0
     kicker = ros2(ros_env, 'param', 'get', '/sim_node', 'kicker').stdout
     assert kicker == 'String value is: strong\n'

@@ -4,15 +4,18 @@
   <name>soccer_ros2cli</name>
   <version>0.1.0</version>
   <description>
-    A subset of the ros2 command (run, pkg, node, topic, param; other packages add commands
-    such as bag) with ros2cli's syntax and output, for machines whose ROS 2 comes from PyPI
-    wheels, and a Fast DDS profile for quick discovery on loopback.
+    A subset of the ros2 command (run, pkg, node, topic, service, param, interface; other
+    packages add commands such as bag) with ros2cli's syntax and output, for machines whose
+    ROS 2 comes from PyPI wheels, and a Fast DDS profile for quick discovery on loopback.
   </description>
   <maintainer email="soccer-agent@example.com">Soccer agent developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <!-- interface show reads definitions as ros2interface does; echo names types as rosidl does -->
+  <exec_depend>rosidl_adapter</exec_depend>
+  <exec_depend>rosidl_parser</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -14,7 +14,6 @@ HELP = 'Various package related sub-commands'
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Verbs of ``ros2 pkg``."""
     verbs = parser.add_subparsers(dest='verb', metavar='verb')
-    verbs.required = True
     verbs.add_parser('list', help='Output a list of available packages')
     prefix = verbs.add_parser('prefix', help='Output the prefix path of a package')
     prefix.add_argument('package_name', help='The package name')

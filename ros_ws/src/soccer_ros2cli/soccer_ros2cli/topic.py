@@ -1,76 +1,180 @@
-"""``ros2 topic list | echo | hz | pub``: look at and feed topics like the real tool."""
+"""``ros2 topic list | info | type | echo | hz | pub``: look at and feed topics like the real tool.
+
+Syntax and output as ros2topic's (jazzy: ros2topic/verb/*.py, ros2topic/api/__init__.py).
+"""
 
 from __future__ import annotations
 
 import argparse
+import copy
 import itertools
 import math
-import sys
 import time
 from collections import deque
+from collections.abc import Callable
+from typing import Any
 
+import yaml
 from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
-from soccer_ros2cli.api.graph import (
-    DEFAULT_DISCOVERY_TIMEOUT,
-    DEFAULT_LIST_SPIN_TIME,
-    CliNode,
-    absolute_name,
-    cli_node,
+from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventTypeError
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSPresetProfiles,
+    QoSProfile,
+    ReliabilityPolicy,
 )
-from soccer_ros2cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
+
+from soccer_ros2cli.api.arguments import (
+    add_graph_arguments,
+    add_hidden_option,
+    add_list_verb,
+    positive_float,
+    unsigned_int,
+)
+from soccer_ros2cli.api.defaults import DISCOVERY_TIMEOUT, ECHO_QOS_PROFILE, TRUNCATE_LENGTH
+from soccer_ros2cli.api.errors import CliError
+from soccer_ros2cli.api.graph import CliNode, cli_node
+from soccer_ros2cli.api.message import (
+    MessageError,
+    fill,
+    import_type,
+    parse_values,
+    to_csv,
+    to_yaml,
+)
 
 HELP = 'Various topic related sub-commands'
 """What ``ros2 -h`` says of this command."""
 
 
-def _add_qos_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--qos-reliability', choices=['reliable', 'best_effort'],
-                        help='Quality of service reliability setting (default: match publishers)')
-    parser.add_argument('--qos-durability', choices=['volatile', 'transient_local'],
-                        help='Quality of service durability setting (default: match publishers)')
-    parser.add_argument('--qos-depth', type=int, help='Queue size setting')
+def _add_qos_arguments(parser: argparse.ArgumentParser, action: str, profile: str) -> None:
+    """ros2topic's QoS options: a preset and the policies that override it."""
+    parser.add_argument('--qos-profile', choices=QoSPresetProfiles.short_keys(), default=profile,
+                        help=f'Quality of service preset profile to {action} with '
+                             f'(default: {profile})')
+    parser.add_argument('--qos-depth', metavar='N', type=int,
+                        help=f'Queue size setting to {action} with '
+                             '(overrides depth value of --qos-profile option)')
+    parser.add_argument('--qos-history', choices=HistoryPolicy.short_keys(),
+                        help=f'History of samples setting to {action} with '
+                             '(overrides history value of --qos-profile option)')
+    parser.add_argument('--qos-reliability', choices=ReliabilityPolicy.short_keys(),
+                        help=f'Quality of service reliability setting to {action} with '
+                             '(overrides reliability value of --qos-profile option, default: '
+                             'Compatible profile with running endpoints )')
+    parser.add_argument('--qos-durability', choices=DurabilityPolicy.short_keys(),
+                        help=f'Quality of service durability setting to {action} with '
+                             '(overrides durability value of --qos-profile option, default: '
+                             'Compatible profile with running endpoints )')
+    parser.add_argument('--qos-liveliness', choices=LivelinessPolicy.short_keys(),
+                        help=f'Quality of service liveliness setting to {action} with '
+                             '(overrides liveliness value of --qos-profile option')
+    parser.add_argument('--qos-liveliness-lease-duration-seconds', type=float,
+                        help=f'Quality of service liveliness lease duration setting to {action} '
+                             'with (overrides liveliness lease duration value of --qos-profile '
+                             'option')
+
+
+_QOS_OVERRIDES = ('qos_reliability', 'qos_durability', 'qos_depth', 'qos_history',
+                  'qos_liveliness', 'qos_liveliness_lease_duration_seconds')
+"""The options that override the preset profile."""
+
+
+def _qos_given(args: argparse.Namespace) -> bool:
+    """Whether a QoS policy is given on the command line (then echo matches no publisher)."""
+    return any(getattr(args, name) is not None for name in _QOS_OVERRIDES)
+
+
+def _qos_from_arguments(args: argparse.Namespace) -> QoSProfile:
+    """The preset profile with the policies given on the command line.
+
+    As ros2topic's ``qos_profile_from_short_keys``.
+    """
+    qos = copy.copy(QoSPresetProfiles.get_from_short_key(args.qos_profile))
+    if args.qos_history:
+        qos.history = HistoryPolicy.get_from_short_key(args.qos_history)
+    if args.qos_durability:
+        qos.durability = DurabilityPolicy.get_from_short_key(args.qos_durability)
+    if args.qos_reliability:
+        qos.reliability = ReliabilityPolicy.get_from_short_key(args.qos_reliability)
+    if args.qos_liveliness:
+        qos.liveliness = LivelinessPolicy.get_from_short_key(args.qos_liveliness)
+    lease = args.qos_liveliness_lease_duration_seconds
+    if lease and lease >= 0:
+        qos.liveliness_lease_duration = Duration(seconds=lease)
+    if args.qos_depth and args.qos_depth >= 0:
+        qos.depth = args.qos_depth
+    elif qos.durability == DurabilityPolicy.TRANSIENT_LOCAL and qos.depth == 0:
+        qos.depth = 1
+    return qos
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Verbs of ``ros2 topic``."""
+    add_hidden_option(parser, 'topic')
     verbs = parser.add_subparsers(dest='verb', metavar='verb')
-    verbs.required = True
 
-    list_ = verbs.add_parser('list', help='Output a list of available topics')
-    list_.add_argument('-t', '--show-types', action='store_true',
-                       help='Additionally show the topic type')
-    list_.add_argument('-c', '--count-topics', action='store_true',
-                       help='Only display the number of topics discovered')
-    list_.add_argument('--include-hidden-topics', action='store_true',
-                       help='Consider hidden topics as well')
-    list_.add_argument('--spin-time', type=float, default=DEFAULT_LIST_SPIN_TIME,
-                       help='Spin time in seconds to wait for discovery (default %(default)s)')
+    list_ = add_list_verb(verbs, 'topic')
+    list_.add_argument('-v', '--verbose', action='store_true',
+                       help='List full details about each topic')
+
+    info = verbs.add_parser('info', help='Print information about a topic')
+    add_graph_arguments(info)
+    info.add_argument('topic_name', help="Name of the ROS topic to get info (e.g. '/chatter')")
+    info.add_argument('--verbose', '-v', action='store_true',
+                      help='Prints detailed information like the node name, node namespace, '
+                           'topic type, topic type hash, GUID, and QoS Profile of the '
+                           'publishers and subscribers to this topic')
+
+    type_ = verbs.add_parser('type', help="Print a topic's type")
+    add_graph_arguments(type_)
+    type_.add_argument('topic_name', help="Name of the ROS topic to get type (e.g. '/chatter')")
 
     echo = verbs.add_parser('echo', help='Output messages from a topic')
+    add_graph_arguments(echo, spin_time=DISCOVERY_TIMEOUT)
     echo.add_argument('topic_name', help="Name of the ROS topic to listen to (e.g. '/chatter')")
     echo.add_argument('message_type', nargs='?',
                       help="Type of the ROS message (e.g. 'std_msgs/msg/String')")
-    echo.add_argument('--once', action='store_true',
-                      help='Print the first message received and then exit')
-    echo.add_argument('--field', help='Echo a selected field of a message (e.g. header.stamp)')
-    echo.add_argument('--truncate-length', '-l', type=int, default=128,
-                      help='The length to truncate arrays, bytes, and string to (default: 128)')
+    _add_qos_arguments(echo, 'subscribe', ECHO_QOS_PROFILE)
+    echo.add_argument('--csv', action='store_true',
+                      help='Output all recursive fields separated by commas (e.g. for '
+                           'plotting). If --include-message-info is also passed, the following '
+                           'fields are prepended: source_timestamp, received_timestamp, '
+                           'publication_sequence_number, reception_sequence_number.')
+    echo.add_argument('--field', help="Echo a selected field of a message. Use '.' to select "
+                                      "sub-fields (e.g. 'pose.pose.position')")
+    echo.add_argument('--full-length', '-f', action='store_true',
+                      help='Output all elements for arrays, bytes, and string with a length > '
+                           "'--truncate-length', by default they are truncated after "
+                           "'--truncate-length' elements with '...'")
+    echo.add_argument('--truncate-length', '-l', type=unsigned_int, default=TRUNCATE_LENGTH,
+                      help='The length to truncate arrays, bytes, and string to '
+                           f'(default: {TRUNCATE_LENGTH})')
     echo.add_argument('--no-arr', action='store_true', help="Don't print array fields of messages")
     echo.add_argument('--no-str', action='store_true',
                       help="Don't print string fields of messages")
     echo.add_argument('--flow-style', action='store_true',
-                      help='Print collections in the block style')
-    echo.add_argument('--spin-time', type=float, default=DEFAULT_DISCOVERY_TIMEOUT,
-                      help='Seconds to wait for the topic to be discovered (default %(default)s)')
-    _add_qos_arguments(echo)
+                      help='Print collections in the block style (not available with csv format)')
+    echo.add_argument('--no-lost-messages', action='store_true',
+                      help="Don't report when a message is lost")
+    echo.add_argument('--raw', action='store_true', help='Echo the raw binary representation')
+    echo.add_argument('--filter', dest='filter_expr',
+                      help='Python expression to filter messages that are printed. Expression '
+                           'can use Python builtins as well as m (the message).')
+    echo.add_argument('--once', action='store_true',
+                      help='Print the first message received and then exit.')
+    echo.add_argument('--timeout', metavar='N', type=positive_float,
+                      help='Set a timeout in seconds for waiting')
+    echo.add_argument('--include-message-info', '-i', action='store_true',
+                      help='Shows the associated message info.')
 
     hz = verbs.add_parser('hz', help='Print the average publishing rate to screen')
     hz.add_argument('topic_name', help="Name of the ROS topic to listen to (e.g. '/chatter')")
     hz.add_argument('--window', '-w', type=int, default=10000,
                     help='Window size, in # of messages, for calculating rate (default: 10000)')
-    hz.add_argument('--spin-time', type=float, default=DEFAULT_DISCOVERY_TIMEOUT,
+    hz.add_argument('--spin-time', type=float, default=DISCOVERY_TIMEOUT,
                     help='Seconds to wait for the topic to be discovered (default %(default)s)')
 
     pub = verbs.add_parser('pub', help='Publish a message to a topic')
@@ -78,7 +182,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     pub.add_argument('message_type', help="Type of the ROS message (e.g. 'std_msgs/String')")
     pub.add_argument('values', nargs='?', default='{}',
                      help='Values to fill the message with in YAML format')
-    pub.add_argument('-r', '--rate', type=float, default=1.0,
+    pub.add_argument('-r', '--rate', metavar='N', type=positive_float, default=1.0,
                      help='Publishing rate in Hz (default: 1)')
     pub.add_argument('-p', '--print', type=int, default=1, dest='print_nth',
                      help='Only print every N-th published message (0 disables printing)')
@@ -88,101 +192,217 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     pub.add_argument('-w', '--wait-matching-subscriptions', type=int, default=None,
                      help='Wait until finding the specified number of matching subscriptions '
                           '(defaults to 1 when using "-1"/"--once"/"--times", otherwise to 0)')
-    _add_qos_arguments(pub)
+    _add_qos_arguments(pub, 'publish', 'default')
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the verb; errors give a message on stderr and exit status 1."""
-    verb = {'list': _list, 'echo': _echo, 'hz': _hz, 'pub': _pub}[args.verb]
-    try:
-        return verb(args)
-    except MessageError as exc:
-        print(exc, file=sys.stderr)
-        return 1
+    """Run the verb; a refusal raises CliError (printed on stderr, exit status 1)."""
+    verbs: dict[str, Callable[[argparse.Namespace], int]] = {
+        'list': _list, 'info': _info, 'type': _type, 'echo': _echo, 'hz': _hz, 'pub': _pub}
+    return verbs[args.verb](args)
 
 
 def _list(args: argparse.Namespace) -> int:
-    with cli_node() as cli:
+    with cli_node(args.use_sim_time) as cli:
         cli.spin_for(args.spin_time)
-        topics = sorted(cli.node.get_topic_names_and_types())
-    if not args.include_hidden_topics:
-        topics = [(n, t) for n, t in topics if '/_' not in n]
+        topics = cli.topics(args.include_hidden_topics)
+        counts = {name: (cli.node.count_publishers(name), cli.node.count_subscribers(name))
+                  for name, _ in topics} if args.verbose else {}
     if args.count_topics:
         print(len(topics))
-        return 0
-    for name, types in topics:
-        print(f'{name} [{", ".join(types)}]' if args.show_types else name)
+    elif args.verbose and topics:
+        for title, index, role in (('Published', 0, 'publisher'),
+                                   ('Subscribed', 1, 'subscriber')):
+            print(f'{title} topics:')
+            for name, types in topics:
+                if count := counts[name][index]:
+                    print(f' * {name} [{", ".join(types)}] {count} {role}'
+                          + ('s' if count > 1 else ''))
+            print()
+    else:
+        for name, types in topics:
+            print(f'{name} [{", ".join(types)}]' if args.show_types else name)
     return 0
+
+
+def _info(args: argparse.Namespace) -> int:
+    """Type and endpoint counts of a topic named as given (ros2topic does not expand it)."""
+    topic = args.topic_name
+    with cli_node(args.use_sim_time) as cli:
+        cli.spin_for(args.spin_time)
+        types = cli.topic_types(topic)
+        if not types:
+            raise CliError(f"Unknown topic '{topic}'")
+        end = '\n\n' if args.verbose else '\n'
+        print(f'Type: {types[0] if len(types) == 1 else types}', end=end)
+        print(f'Publisher count: {cli.node.count_publishers(topic)}', end=end)
+        if args.verbose:
+            for info in cli.node.get_publishers_info_by_topic(topic):
+                print(info, end=end)
+        print(f'Subscription count: {cli.node.count_subscribers(topic)}', end=end)
+        if args.verbose:
+            for info in cli.node.get_subscriptions_info_by_topic(topic):
+                print(info, end=end)
+    return 0
+
+
+def _type(args: argparse.Namespace) -> int:
+    """The types of a topic named as given; exit 1 and no output when there is none."""
+    with cli_node(args.use_sim_time) as cli:
+        def known() -> list[str]:
+            return dict(cli.topics(args.include_hidden_topics)).get(args.topic_name, [])
+
+        cli.wait_for(lambda: bool(known()), args.spin_time)
+        types = known()
+    for name in types:
+        print(name)
+    return 0 if types else 1
 
 
 def _resolve_type(cli: CliNode, topic: str, given: str | None, wait: float) -> type:
     """The message class of a topic: the given type, or the one the graph reports."""
     if given:
-        return import_type(given)
+        try:
+            return import_type(given)
+        except MessageError:
+            raise CliError('The passed message type is invalid') from None
     if not cli.wait_for(lambda: bool(cli.topic_types(topic)), wait):
-        raise MessageError(f'WARNING: topic [{topic}] does not appear to be published yet\n'
-                           'Could not determine the type for the passed topic')
+        print(f'WARNING: topic [{topic}] does not appear to be published yet')
+        raise CliError('Could not determine the type for the passed topic')
     types = cli.topic_types(topic)
     if len(types) > 1:
-        raise MessageError(f'The passed topic [{topic}] has more than one type: {types}')
-    return import_type(types[0])
+        raise CliError(f"Cannot echo topic '{topic}', as it contains more than one type: "
+                       f'[{", ".join(types)}]')
+    try:
+        return import_type(types[0])
+    except MessageError:
+        raise CliError(f"The message type '{types[0]}' is invalid") from None
 
 
-def _qos(cli: CliNode, topic: str, args: argparse.Namespace) -> QoSProfile:
-    """The publishers' QoS, with the user's --qos-* overrides."""
-    qos = cli.qos_for_publishers(topic)
-    if args.qos_reliability:
-        qos.reliability = (ReliabilityPolicy.RELIABLE if args.qos_reliability == 'reliable'
-                           else ReliabilityPolicy.BEST_EFFORT)
-    if args.qos_durability:
-        qos.durability = (DurabilityPolicy.TRANSIENT_LOCAL
-                          if args.qos_durability == 'transient_local'
-                          else DurabilityPolicy.VOLATILE)
-    if args.qos_depth:
-        qos.depth = args.qos_depth
+def _echo_qos(cli: CliNode, topic: str, args: argparse.Namespace) -> QoSProfile:
+    """The given QoS, or the preset made compatible with every publisher.
+
+    As ros2topic's ``choose_qos``, saying so when only some publishers offer reliable or
+    transient local.
+    """
+    if _qos_given(args):
+        return _qos_from_arguments(args)
+    qos = copy.copy(QoSPresetProfiles.get_from_short_key(args.qos_profile))
+    infos = cli.node.get_publishers_info_by_topic(topic)
+    if not infos:
+        return qos
+    for policy, wanted, fallback, name in (
+            ('reliability', ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT,
+             'QoSReliabilityPolicy'),
+            ('durability', DurabilityPolicy.TRANSIENT_LOCAL, DurabilityPolicy.VOLATILE,
+             'QoSDurabilityPolicy')):
+        offering = sum(getattr(info.qos_profile, policy) == wanted for info in infos)
+        if 0 < offering < len(infos):
+            print(f'Some, but not all, publishers are offering {name}.{wanted.name}. Falling '
+                  f'back to {name}.{fallback.name} as it will connect to all publishers')
+        setattr(qos, policy, wanted if offering == len(infos) else fallback)
     return qos
 
 
-def _select_field(msg: object, path: str | None) -> object:
-    """The message itself, or the field at a dotted path of it."""
-    if not path:
-        return msg
-    value = msg
-    for part in path.split('.'):
-        if not hasattr(value, part):
-            raise MessageError(f"Invalid field value '{path}'")
-        value = getattr(value, part)
-    return value
+def _message_lost(status: Any) -> None:
+    """Say that the middleware lost messages, in ros2topic's words."""
+    print(f'A message was lost!!!\n\ttotal count change:{status.total_count_change}'
+          f'\n\ttotal count: {status.total_count}', end='---\n')
+
+
+class _Echo:
+    """What ``topic echo`` prints of each message it receives."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.field = None
+        if args.field is not None:
+            self.field = [part for part in args.field.split('.') if part]
+            if not self.field:
+                raise CliError(f"Invalid field value '{args.field}'")
+        self.truncate_length = None if args.full_length else args.truncate_length
+        self.filter = _compile_filter(args.filter_expr) if args.filter_expr else None
+        self.args = args
+
+    def __call__(self, msg: Any, info: dict[str, int]) -> bool:
+        """Print one message; return whether it counted (passed the filter)."""
+        value = msg
+        for part in self.field or ():
+            try:
+                value = getattr(value, part)
+            except AttributeError as exc:
+                raise CliError(f"Invalid field '{'.'.join(self.field)}': {exc}") from None
+        if self.filter is not None and not self.filter(value):
+            return False
+        args = self.args
+        if not hasattr(value, '__slots__'):
+            if args.include_message_info:
+                print(f'---Got new message, message info:---\n{info}\n---Message data:---')
+            print(value, end='\n---\n')
+        elif args.csv:
+            text = to_csv(value, self.truncate_length, args.no_arr, args.no_str)
+            if args.include_message_info:
+                text = f'{",".join(str(x) for x in info.values())},{text}'
+            print(text)
+        else:
+            if args.include_message_info:
+                print(yaml.dump(info), end='---\n')
+            print(to_yaml(value, self.truncate_length, args.no_arr, args.no_str,
+                          args.flow_style), end='---\n')
+        return True
+
+
+def _compile_filter(expression: str) -> Callable[[Any], bool]:
+    """The ``--filter`` expression as a function of the message ``m``.
+
+    CliError when it does not compile or fails on a message.
+    """
+    try:
+        code = compile(expression, '<filter>', 'eval')
+    except SyntaxError as exc:
+        raise CliError(f"Invalid filter expression '{expression}': {exc.msg}") from None
+
+    def test(m: Any) -> bool:
+        try:
+            return bool(eval(code, {}, {'m': m}))  # the user's own expression
+        except Exception as exc:
+            raise CliError(f"Filter expression '{expression}' failed: {exc!r}") from None
+
+    return test
 
 
 def _echo(args: argparse.Namespace) -> int:
-    topic = absolute_name(args.topic_name)
-    with cli_node() as cli:
+    printer = _Echo(args)
+    with cli_node(args.use_sim_time) as cli:
+        topic = cli.expand_topic(args.topic_name)
         msg_type = _resolve_type(cli, topic, args.message_type, args.spin_time)
-        if args.qos_reliability is None and args.message_type:
+        if args.message_type and not _qos_given(args):
+            # No daemon knows the publishers yet: give discovery the time to find one.
             cli.wait_for(lambda: bool(cli.node.get_publishers_info_by_topic(topic)),
                          args.spin_time)
-        received: list[object] = []
-        cli.node.create_subscription(msg_type, topic, received.append, _qos(cli, topic, args))
-        while True:
-            cli.wait_for(lambda: bool(received), math.inf)
-            for msg in received:
-                value = _select_field(msg, args.field)
-                if hasattr(value, 'get_fields_and_field_types'):
-                    text = to_yaml(value, args.truncate_length, args.no_arr, args.no_str,
-                                   args.flow_style)
-                else:
-                    text = f'{value}\n'
-                sys.stdout.write(text + '---\n')
-                sys.stdout.flush()
-                if args.once:
+        received: deque[tuple[Any, dict[str, int]]] = deque()
+        events = (None if args.no_lost_messages
+                  else SubscriptionEventCallbacks(message_lost=_message_lost))
+        qos = _echo_qos(cli, topic, args)
+
+        def keep(msg: Any, info: dict[str, int]) -> None:
+            received.append((msg, info))
+
+        try:
+            cli.node.create_subscription(msg_type, topic, keep, qos, event_callbacks=events,
+                                         raw=args.raw)
+        except UnsupportedEventTypeError:
+            cli.node.create_subscription(msg_type, topic, keep, qos, raw=args.raw)
+        deadline = time.monotonic() + (args.timeout or math.inf)
+        while cli.wait_for(lambda: bool(received), deadline - time.monotonic()):
+            while received:
+                if printer(*received.popleft()) and args.once:
                     return 0
-            received.clear()
+    return 0
 
 
 def _hz(args: argparse.Namespace) -> int:
-    topic = absolute_name(args.topic_name)
     with cli_node() as cli:
+        topic = cli.expand_topic(args.topic_name)
         msg_type = _resolve_type(cli, topic, None, args.spin_time)
         arrivals: deque[float] = deque(maxlen=args.window + 1)
         cli.node.create_subscription(
@@ -202,21 +422,15 @@ def _hz(args: argparse.Namespace) -> int:
 
 
 def _pub(args: argparse.Namespace) -> int:
-    topic = absolute_name(args.topic_name)
     msg_type = import_type(args.message_type)
     values = parse_values(args.values)
     times = 1 if args.once else args.times
     wait_subs = args.wait_matching_subscriptions
     if wait_subs is None:
         wait_subs = 1 if times else 0
-    if args.rate <= 0:
-        raise MessageError('rate must be greater than zero')
     with cli_node() as cli:
-        qos = QoSProfile(depth=args.qos_depth or 10)
-        if args.qos_reliability == 'best_effort':
-            qos.reliability = ReliabilityPolicy.BEST_EFFORT
-        if args.qos_durability == 'transient_local':
-            qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+        topic = cli.expand_topic(args.topic_name)
+        qos = _qos_from_arguments(args)
         publisher = cli.node.create_publisher(msg_type, topic, qos)
         if wait_subs:
             print(f'Waiting for at least {wait_subs} matching subscription(s)...', flush=True)

@@ -1,4 +1,4 @@
-"""The ament resource index: which packages are installed where, and their executables.
+"""The ament resource index: which packages are installed where, their executables and resources.
 
 Searched along ``AMENT_PREFIX_PATH``; with nothing sourced, the venv's own prefix, where
 ``make setup`` installs the workspace.
@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-_PACKAGES = Path('share', 'ament_index', 'resource_index', 'packages')
+_INDEX = Path('share', 'ament_index', 'resource_index')
 
 
 def prefixes() -> list[Path]:
@@ -20,21 +20,38 @@ def prefixes() -> list[Path]:
     return found or [Path(sys.prefix)]
 
 
-def packages() -> dict[str, Path]:
-    """Every package name with the prefix it is installed in (the first prefix wins)."""
+def resources(resource_type: str) -> dict[str, Path]:
+    """Every resource of a type ('packages', 'rosidl_interfaces') with its prefix.
+
+    The first prefix that has a resource wins, as ament_index_python's ``get_resources``.
+    """
     found: dict[str, Path] = {}
     for prefix in prefixes():
-        index = prefix / _PACKAGES
+        index = prefix / _INDEX / resource_type
         if index.is_dir():
             for marker in index.iterdir():
                 found.setdefault(marker.name, prefix)
     return found
 
 
+def resource(resource_type: str, name: str) -> str | None:
+    """The content of one resource from the first prefix that has it, None when none has."""
+    for prefix in prefixes():
+        marker = prefix / _INDEX / resource_type / name
+        if marker.is_file():
+            return marker.read_text()
+    return None
+
+
+def packages() -> dict[str, Path]:
+    """Every package name with the prefix it is installed in (the first prefix wins)."""
+    return resources('packages')
+
+
 def package_prefix(package: str) -> Path | None:
     """The prefix a package is installed in, or None when it is not installed."""
     for prefix in prefixes():
-        if (prefix / _PACKAGES / package).is_file():
+        if (prefix / _INDEX / 'packages' / package).is_file():
             return prefix
     return None
 

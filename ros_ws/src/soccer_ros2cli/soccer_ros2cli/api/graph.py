@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -9,16 +10,21 @@ from contextlib import contextmanager
 
 import rclpy
 from rclpy.context import Context
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from rclpy.expand_topic_name import expand_topic_name
+from rclpy.node import HIDDEN_NODE_PREFIX, Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
+from rclpy.validate_full_topic_name import validate_full_topic_name
 
-DEFAULT_DISCOVERY_TIMEOUT = 5.0
-"""How long a verb waits for the node or topic it names to be discovered, seconds."""
-DEFAULT_LIST_SPIN_TIME = 1.5
-"""How long the list verbs listen to the graph, seconds: there is no daemon that already knows
-it. With this package's Fast DDS profile (config/fastdds.xml) peers announce themselves every
-0.5 s and are found within 0.2 to 0.9 s here; without it, it can take up to 3 s."""
+from soccer_ros2cli.api.errors import CliError
+
+
+def is_hidden(name: str) -> bool:
+    """Whether a node, topic or service name has a part starting with '_' (ros2node's rule)."""
+    return any(part.startswith(HIDDEN_NODE_PREFIX) for part in name.split('/'))
 
 
 class CliNode:
@@ -51,9 +57,31 @@ class CliNode:
             full = f'{namespace.rstrip("/")}/{name}'
             if full == self.node.get_fully_qualified_name():
                 continue
-            if include_hidden or not name.startswith('_'):
+            if include_hidden or (name and not name.startswith(HIDDEN_NODE_PREFIX)):
                 names.append(full)
         return sorted(names)
+
+    def wait_for_node(self, name: str, include_hidden: bool, spin_time: float,
+                      timeout: float) -> bool:
+        """Whether node ``name`` shows up within discovery plus ``timeout`` seconds.
+
+        ros2node's ``wait_for_node`` after its direct node's spin time; a negative timeout
+        waits for ever, as ros2cli's ``wait_for``.
+        """
+        wait = math.inf if timeout < 0 else spin_time + timeout
+        return self.wait_for(lambda: name in self.node_names(include_hidden), wait)
+
+    def expand_topic(self, name: str) -> str:
+        """A topic name made fully qualified and checked; CliError with rcl's reason if invalid.
+
+        As ros2topic's ``_get_msg_class`` does before it looks the topic up.
+        """
+        try:
+            expanded = expand_topic_name(name, self.node.get_name(), self.node.get_namespace())
+            validate_full_topic_name(expanded)
+        except (ValueError, InvalidTopicNameException) as exc:
+            raise CliError(str(exc)) from None
+        return expanded
 
     def topic_types(self, topic: str) -> list[str]:
         """The types published or subscribed on a topic (empty while it is unknown)."""
@@ -61,6 +89,17 @@ class CliNode:
             if name == topic:
                 return list(types)
         return []
+
+    def topics(self, include_hidden: bool) -> list[tuple[str, list[str]]]:
+        """Every topic with its types, sorted by name; hidden ones only when asked."""
+        return sorted((name, list(types)) for name, types in self.node.get_topic_names_and_types()
+                      if include_hidden or not topic_or_service_is_hidden(name))
+
+    def services(self, include_hidden: bool) -> list[tuple[str, list[str]]]:
+        """Every service with its types, sorted by name; hidden ones only when asked."""
+        return sorted((name, list(types))
+                      for name, types in self.node.get_service_names_and_types()
+                      if include_hidden or not topic_or_service_is_hidden(name))
 
     def qos_for_publishers(self, topic: str, depth: int = 10,
                            reliable_when_unknown: bool = False) -> QoSProfile:
@@ -84,12 +123,18 @@ class CliNode:
 
 
 @contextmanager
-def cli_node() -> Iterator[CliNode]:
-    """A hidden node in a context of its own, destroyed and shut down on leaving."""
+def cli_node(use_sim_time: bool = False) -> Iterator[CliNode]:
+    """A hidden node in a context of its own, destroyed and shut down on leaving.
+
+    It offers no services (no parameter or type-description services), so that it adds
+    nothing to what the verbs list.
+    """
     context = Context()
     rclpy.init(args=[], context=context)
     node = Node(f'_ros2cli_soccer_{os.getpid()}', context=context,
-                start_parameter_services=False, enable_rosout=False)
+                start_parameter_services=False, enable_rosout=False,
+                parameter_overrides=[Parameter('use_sim_time', value=use_sim_time),
+                                     Parameter('start_type_description_service', value=False)])
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:
