@@ -202,8 +202,10 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
         for connection, _, raw in reader.messages():
             msg = deserialize_message(raw, import_type(connection.msgtype))
             cycles[connection.topic].append(msg.cycle if hasattr(msg, 'cycle') else msg.episode)
-    # Nothing lost: the world models run 1, 2, 3, ... and every one was answered.
-    models = cycles['/world_model']
+    # Nothing lost: the world models run 1, 2, 3, ... and every one was answered (a cycle
+    # sim_node sends again, when its readers reconnect on a loaded machine, is recorded twice).
+    models = [c for i, c in enumerate(cycles['/world_model'])
+              if i == 0 or c != cycles['/world_model'][i - 1]]
     assert models == list(range(1, len(models) + 1)) and len(models) >= 100
     assert set(cycles['/command']) >= set(models[:-1])
 

@@ -48,7 +48,7 @@ from worldmodel_node.topics import (
 )
 
 MODES = ('realtime', 'lockstep')
-CONNECT_SETTLE = 0.5
+CONNECT_SETTLE = 1.0
 """Seconds the world_model readers must stay matched before the first cycle goes to them."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
@@ -270,8 +270,8 @@ class SimNode(Node):
 
         This side counts a subscription as matched once it knows of it, which can be before
         the subscription's side knows of this publisher; what is published in between never
-        reaches it (a recorder missed the first 4 to 27 cycles of a fast lockstep graph on a
-        loaded machine). Both sides' discovery ends within the settle time.
+        reaches it (a recorder missed the first 4 to 54 cycles of a fast lockstep graph on a
+        loaded machine; 0.5 s of settling still lost some at a load of 5 on 2 cores).
         """
         now = time.monotonic()
         if not connected:
