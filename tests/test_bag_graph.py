@@ -14,8 +14,11 @@ from pathlib import Path
 import pytest
 from conftest import ROOT, ROS2, wait_until
 from listeners import Watcher
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from PIL import Image
 from rclpy.serialization import deserialize_message
+from rosbags.rosbag2 import Reader as RosbagsReader
 from rosgraph_msgs.msg import Clock
 from test_bags import world_models, write_bag
 from test_learner_graph import start_graph
@@ -78,12 +81,41 @@ def test_a_recorder_killed_mid_recording_leaves_a_readable_bag(
     cycles = [deserialize_message(m.data, WorldModel).cycle
               for m in reader.messages(['/world_model'])]
     assert reader.recovered and len(cycles) > 500
-    assert cycles == list(range(1, len(cycles) + 1))  # nothing lost before the cut
+    # nothing lost before the cut (a cycle sim_node sends again, when its readers reconnect on
+    # a loaded machine, is recorded twice)
+    once = [c for i, c in enumerate(cycles) if i == 0 or c != cycles[i - 1]]
+    assert once == list(range(1, len(once) + 1))
     info = subprocess.run([ROS2, 'bag', 'info', str(bag)], capture_output=True, text=True,
                           env=ros_env, timeout=60)
     assert info.returncode == 0, info.stderr
     assert 'Recovered:         yes' in info.stdout
     assert 'Topic: /world_model | Type: soccer_interfaces/msg/WorldModel' in info.stdout
+
+    # ros2 bag reindex: metadata.yaml, and files that indexed readers open, every message in
+    read = [(m.topic, m.data) for m in reader.messages()]
+    reindexed = subprocess.run([ROS2, 'bag', 'reindex', str(bag)], capture_output=True,
+                               text=True, env=ros_env, timeout=120)
+    assert reindexed.returncode == 0, reindexed.stderr
+    assert reindexed.stdout.endswith('[INFO] [rosbag2_cpp]: Reindexing complete.\n')
+    assert (bag / 'metadata.yaml').is_file()
+    indexed = []
+    for file in sorted(bag.glob('*.mcap')):
+        with file.open('rb') as stream:
+            mcap = make_reader(stream, decoder_factories=[DecoderFactory()])
+            assert mcap.get_summary().statistics.message_count > 0
+            indexed += [(channel.topic, message.data) for _, channel, message in
+                        mcap.iter_messages(log_time_order=False)]
+            assert [decoded.cycle for *_, decoded in mcap.iter_decoded_messages(
+                topics=['/world_model'])] == cycles
+    assert indexed == read
+    with RosbagsReader(bag) as bag_reader:  # in log-time order, not file order: compare sets
+        assert sorted((c.topic, raw) for c, _, raw in bag_reader.messages()) == sorted(read)
+        world = [c for c in bag_reader.connections if c.topic == '/world_model']
+        assert [deserialize_message(raw, WorldModel).cycle
+                for _, _, raw in bag_reader.messages(world)] == cycles
+    again = BagReader(bag)
+    assert again.info() is again.metadata and not again.recovered
+    assert again.info().message_count == len(read)
 
 
 def test_replaying_recorded_world_models_reproduces_the_commands(
@@ -115,12 +147,18 @@ def test_replaying_recorded_world_models_reproduces_the_commands(
     replayed: list[Command] = []
     watcher.node.create_subscription(Command, COMMAND, replayed.append, 1000)
     shutil.copy(pristine, tmp_path / 'replay.npz')
+    # Replayed at half speed: unlike the lockstep graph it was recorded from, a replay does
+    # not wait for the graph, whose node queues (depth 10) overflow when a loaded machine
+    # slows it; the world states do not depend on the speed, only staleness does (hence the
+    # longest stale timeout allowed, 10 s, above the recording's pauses doubled).
     start_graph(spawn, watcher, None,
                 [*learner_args, '-p', f'checkpoint:={tmp_path / "replay.npz"}'],
-                ['-p', 'stale_timeout:=5.0'])
+                ['-p', 'stale_timeout:=10.0'])
     play = spawn('play', ROS2, 'bag', 'play', str(bag), '--topics', '/world_model',
-                 '--delay', '1.5')
-    assert watcher.spin_until(lambda: len(replayed) >= len(recorded), 120.0), play.output()
+                 '--delay', '1.5', '--rate', '0.5')
+    assert watcher.spin_until(lambda: len(replayed) >= len(recorded), 120.0), (
+        f'{len(replayed)} of {len(recorded)} commands; first replayed '
+        f'{[c.cycle for c in replayed[:5]]}; {play.output()}')
     assert [(c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in replayed] == [
         (c.cycle, c.v, c.omega, c.kick, c.safety_stop) for c in recorded]
 

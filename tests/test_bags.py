@@ -11,10 +11,12 @@ import pytest
 import yaml
 from conftest import ROOT, ROS2
 from mcap.reader import make_reader
+from mcap.writer import Writer
 from mcap_ros2.decoder import DecoderFactory
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader as RosbagsReader
+from std_srvs.srv import Trigger
 
 from sim_node.scenarios import reset
 from sim_node.world import World
@@ -179,7 +181,10 @@ def test_bag_info_command(tmp_path: Path) -> None:
     assert 'Topic: /topic | Type: std_msgs/msg/String | Count: 10' in ok.stdout
     missing = subprocess.run([ROS2, 'bag', 'info', str(tmp_path / 'none')],
                              capture_output=True, text=True, timeout=60)
-    assert missing.returncode == 1 and 'no such bag' in missing.stderr
+    # ros2bag's check_path_exists, an argparse error (test_rosbag2_info_end_to_end.cpp:
+    # "'does_not_exist' does not exist", a failing exit code)
+    assert missing.returncode == 2
+    assert f"Bag path '{tmp_path / 'none'}' does not exist!" in missing.stderr
     wrong = subprocess.run([ROS2, 'bag', 'play', str(FIXTURES / 'wrong_rmw_test')],
                            capture_output=True, text=True, timeout=60)
     assert wrong.returncode == 1 and "serialization format 'wrong_format'" in wrong.stderr
@@ -193,3 +198,25 @@ def test_the_files_of_a_split_bag_are_read_in_split_order(tmp_path: Path) -> Non
     cycles = [deserialize_message(m.data, WorldModel).cycle
               for m in BagReader(tmp_path).messages()]
     assert cycles == [models[i].cycle for i in (0, 1, 2, 10)]
+
+
+def test_a_jazzy_service_schema_of_unknown_encoding_still_reads(tmp_path: Path) -> None:
+    """A Jazzy service event schema: encoding 'unknown' (all fields primitive).
+
+    So local_message_definition_source.cpp writes it; rosbags 0.11 cannot open such a file,
+    the mcap library can.
+    """
+    file = tmp_path / 'events.mcap'
+    event = Trigger.Event()
+    event.response.append(Trigger.Response(success=True, message='done'))
+    with file.open('wb') as stream:
+        mcap = Writer(stream)
+        mcap.start(profile='ros2', library='like rosbag2')
+        schema = mcap.register_schema('std_srvs/srv/Trigger_Event', 'unknown', b'')
+        channel = mcap.register_channel('/trig/_service_event', 'cdr', schema)
+        mcap.add_message(channel, log_time=5, data=serialize_message(event), publish_time=5)
+        mcap.finish()
+    (message,) = BagReader(file).messages()
+    assert (message.topic, message.type, message.log_time) == (
+        '/trig/_service_event', 'std_srvs/srv/Trigger_Event', 5)
+    assert deserialize_message(message.data, Trigger.Event).response[0].message == 'done'

@@ -19,7 +19,7 @@ from test_bags import world_models, write_bag
 
 from soccer_interfaces.msg import WorldModel
 from soccer_ros2cli.api.graph import cli_node
-from soccer_rosbag2.player import Player
+from soccer_rosbag2.player import Player, PlayOptions
 from soccer_rosbag2.reader import BagError, BagReader
 from soccer_rosbag2.summary import format_info
 
@@ -125,7 +125,7 @@ def test_playing_a_truncated_bag_plays_what_is_left(ros_domain: int, tmp_path: P
     with cli_node() as cli:
         cli.node.create_subscription(WorldModel, '/world_model', got.append,
                                      QoSProfile(depth=COUNT))
-        player = Player(cli, reader, rate=100.0)
+        player = Player(cli, reader, PlayOptions(rate=100.0))
         assert cli.wait_for(lambda: cli.node.count_publishers('/world_model') > 0, 10.0)
         stats = player.play()
         assert cli.wait_for(lambda: len(got) == stats.published, 10.0)

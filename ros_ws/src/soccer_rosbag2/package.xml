@@ -13,6 +13,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>service_msgs</exec_depend>
   <exec_depend>soccer_ros2cli</exec_depend>
   <test_depend>python3-pytest</test_depend>
 

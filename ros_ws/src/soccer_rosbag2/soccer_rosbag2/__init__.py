@@ -1,6 +1,10 @@
-"""rosbag2 MCAP bags in plain Python: what ``ros2 bag`` of this project writes and reads.
+"""rosbag2 bags in plain Python: what ``ros2 bag`` of this project writes and reads, as Jazzy's.
 
-``reader``, ``writer`` (with ``metadata`` and the message ``definitions`` it stores),
-``recorder``, ``player`` and ``summary`` (what ``info`` prints); ``command`` holds the
-``ros2 bag`` verbs. Nothing here knows the soccer packages.
+Writing (MCAP): ``writer`` (with ``metadata`` for metadata.yaml, ``definitions`` for the stored
+message definitions and ``atomic`` for replacing files), ``recorder`` (which topics:
+``topic_filter``; service events: ``service_events``). Reading (MCAP and sqlite3): ``reader``
+(with rosbags), ``damage`` (checking and salvaging damaged MCAP files), ``reindex``. Replaying:
+``player`` (with ``clock`` and ``keyboard``). ``summary`` is what ``info`` prints,
+``console`` the log lines, ``command`` and ``verb`` the ``ros2 bag`` verbs. Nothing here knows
+the soccer packages.
 """

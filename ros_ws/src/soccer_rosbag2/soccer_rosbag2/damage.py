@@ -10,7 +10,12 @@ that fails its CRC or does not decompress is skipped whole (its bytes cannot be 
 by the message index records that follow it; where no record can be framed, the scan goes on at
 the next chunk the summary indexes, or ends when there is no usable summary; a file cut off in
 a chunk gives the complete records of the part that is there. What was read and what went wrong
-is kept in the file's ``Damage``.
+is kept in the file's ``Damage``; the scan also keeps every schema, channel (with messages or
+not) and metadata record it read, which is what ``reindex`` needs to write the file anew.
+
+This is hand-written, not done with rosbags or the mcap library: both read a file by its summary
+or from its start to its footer, and stop at the first record that is cut off or does not match
+its CRC, where this goes on past the damage.
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, ChunkIndex, Message, MessageIndex, Schema
+from mcap.records import Channel, Chunk, ChunkIndex, Message, MessageIndex, Metadata, Schema
 from mcap.summary import Summary
 
 try:  # optional, as for the mcap library: only lz4 chunks need it
@@ -49,7 +54,7 @@ SUMMARY_CRC_END = 4 + len(MCAP_MAGIC)
 """Bytes at the end of the file that the summary CRC does not cover: itself and the magic."""
 KNOWN_OPCODES = frozenset(Opcode) | frozenset(range(0x80, 0x100))
 """The spec's opcodes and those it leaves to applications; anything else is not a record."""
-TAKEN = frozenset((Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE))
+TAKEN = frozenset((Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE, Opcode.METADATA))
 """The records a scan reads (besides chunks and, after a skipped chunk, message indexes)."""
 READ_ERRORS = (McapError, EOFError, ValueError, OSError, struct.error, RuntimeError,
                zstandard.ZstdError)
@@ -222,12 +227,12 @@ def _records(data: bytes) -> Iterator[tuple[int, bytes]]:
         pos = end
 
 
-def _parse(opcode: int, content: bytes) -> Schema | Channel | Message | MessageIndex:
-    """A schema, channel, message or message index record."""
+def _parse(opcode: int, content: bytes) -> Schema | Channel | Message | MessageIndex | Metadata:
+    """A schema, channel, message, message index or metadata record."""
     stream = ReadDataStream(io.BytesIO(content))
     if opcode == Opcode.MESSAGE:
         return Message.read(stream, len(content))
-    return {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel,
+    return {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.METADATA: Metadata,
             Opcode.MESSAGE_INDEX: MessageIndex}[opcode].read(stream)
 
 
@@ -236,10 +241,10 @@ def salvage(stream: BinaryIO, found: FileCheck) -> Iterator[FoundMessage]:
 
     Its ``Damage`` is updated as the scan goes: the messages read, and what was lost where.
     """
-    yield from _Scan(stream, found).messages()
+    yield from Scan(stream, found).messages()
 
 
-class _Scan:
+class Scan:
     """One pass over a file's records, from the start, around its damage."""
 
     def __init__(self, stream: BinaryIO, found: FileCheck) -> None:
@@ -258,6 +263,10 @@ class _Scan:
         self.last_skipped: int | None = None
         self.orphans: Counter[int] = Counter()
         """Messages per channel id whose channel (or schema) record could not be read."""
+        self.metadata: list[Metadata] = []
+        """The metadata records read, in file order."""
+        self.compression = ''
+        """The compression of the first chunk read ('' for none)."""
         self.damage.recovered = 0
 
     def messages(self) -> Iterator[FoundMessage]:
@@ -307,7 +316,9 @@ class _Scan:
         """A complete chunk's messages, or none when its bytes cannot be trusted."""
         self.last_skipped = None
         try:
-            data = _chunk_data(_parse_chunk(content, pos), pos)
+            chunk = _parse_chunk(content, pos)
+            self.compression = self.compression or chunk.compression
+            data = _chunk_data(chunk, pos)
         except ChunkError as exc:
             self.skipped[pos] = (str(exc), 0)
             self.last_skipped = pos
@@ -345,6 +356,8 @@ class _Scan:
             self.schemas[record.id] = record
         elif isinstance(record, Channel):
             self.channels[record.id] = record
+        elif isinstance(record, Metadata):
+            self.metadata.append(record)
         elif isinstance(record, Message):
             channel = self.channels.get(record.channel_id)
             schema = self.schemas.get(channel.schema_id) if channel else None

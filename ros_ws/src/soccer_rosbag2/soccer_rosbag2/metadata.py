@@ -8,12 +8,13 @@ given in the version 9 form. The same text is the MCAP channel's ``offered_qos_p
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from soccer_rosbag2.atomic import write_atomically
 
 VERSION = 9
 ROS_DISTRO = 'jazzy'
@@ -116,6 +117,16 @@ class TopicInfo:
 
 
 @dataclass
+class FileInfo:
+    """One storage file of a bag, as metadata.yaml's ``files`` lists it."""
+
+    path: str
+    start_ns: int
+    duration_ns: int
+    message_count: int
+
+
+@dataclass
 class BagInfo:
     """Everything metadata.yaml says about a bag."""
 
@@ -129,11 +140,20 @@ class BagInfo:
     storage_identifier: str = 'mcap'
     ros_distro: str = ROS_DISTRO
     version: int = VERSION
+    file_details: list[FileInfo] = field(default_factory=list)
+    """Each file's own times and count (``files``); empty until known."""
+    custom_data: dict[str, str] = field(default_factory=dict)
+    """Free key-value pairs (``ros2 bag record --custom-data``)."""
 
-    def as_yaml(self) -> str:
-        """The metadata.yaml text."""
-        duration = max(0, self.end_ns - self.start_ns)
-        info = {
+    @property
+    def duration_ns(self) -> int:
+        """End minus start, never negative."""
+        return max(0, self.end_ns - self.start_ns)
+
+    def as_dict(self) -> dict:
+        """The mapping under metadata.yaml's top-level key (also the MCAP ``rosbag2`` record)."""
+        duration = self.duration_ns
+        return {
             'version': VERSION,
             'storage_identifier': self.storage_identifier,
             'duration': {'nanoseconds': duration},
@@ -149,27 +169,25 @@ class BagInfo:
             'compression_format': self.compression_format,
             'compression_mode': self.compression_mode,
             'relative_file_paths': list(self.files),
-            'files': [{'path': f, 'starting_time': {'nanoseconds_since_epoch': self.start_ns},
-                       'duration': {'nanoseconds': duration},
-                       'message_count': self.message_count} for f in self.files],
-            'custom_data': None,
+            'files': [{'path': f.path,
+                       'starting_time': {'nanoseconds_since_epoch': f.start_ns},
+                       'duration': {'nanoseconds': f.duration_ns},
+                       'message_count': f.message_count} for f in self.file_details],
+            'custom_data': dict(self.custom_data) or None,
             'ros_distro': self.ros_distro,
         }
-        return yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False)
+
+    def as_yaml(self) -> str:
+        """The metadata.yaml text."""
+        return yaml.safe_dump({'rosbag2_bagfile_information': self.as_dict()}, sort_keys=False)
 
     def write(self, directory: Path) -> Path:
         """Write metadata.yaml into the bag directory atomically (a temporary file, renamed).
 
         A reader, or a kill half-way, never sees a half-written metadata.yaml.
         """
-        target = Path(directory) / 'metadata.yaml'
-        tmp = target.with_name(f'.{target.name}.tmp')
-        try:
-            tmp.write_text(self.as_yaml())
-            os.replace(tmp, target)
-        finally:
-            tmp.unlink(missing_ok=True)
-        return target
+        text = self.as_yaml().encode()
+        return write_atomically(Path(directory) / 'metadata.yaml', lambda out: out.write(text))
 
 
 def _section(data: object, key: str, kind: type, where: str) -> object:
@@ -197,6 +215,39 @@ def _files(data: dict, where: str) -> list[str]:
     if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
         raise MetadataError(f'{where}: relative_file_paths names no files')
     return files
+
+
+def _nanoseconds(entry: dict, key: str, inner: str, where: str) -> int:
+    """``entry[key][inner]``: a non-negative integer of nanoseconds."""
+    section = entry.get(key, {})
+    value = section.get(inner, 0) if isinstance(section, dict) else section
+    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        raise MetadataError(f'{where}: {key} {value!r} is not a time in nanoseconds')
+    return value
+
+
+def _file_details(data: dict, where: str) -> list[FileInfo]:
+    """The per-file entries of ``files`` (version 5 on); none in older metadata."""
+    entries = data.get('files') or []
+    if not isinstance(entries, list):
+        raise MetadataError(f'{where}: files is not a list')
+    details = []
+    for i, entry in enumerate(entries):
+        place = f'{where}: files[{i}]'
+        path = _section(entry, 'path', str, place)
+        details.append(FileInfo(
+            path, _nanoseconds(entry, 'starting_time', 'nanoseconds_since_epoch', place),
+            _nanoseconds(entry, 'duration', 'nanoseconds', place),
+            _count(entry, 'message_count', 0, place)))
+    return details
+
+
+def _custom_data(data: dict, where: str) -> dict[str, str]:
+    """``custom_data`` (version 6 on): a mapping of strings, or nothing."""
+    value = data.get('custom_data') or {}
+    if not isinstance(value, dict):
+        raise MetadataError(f'{where}: custom_data is not a mapping')
+    return {str(k): str(v) for k, v in value.items()}
 
 
 def _yaml_problem(exc: yaml.YAMLError, text: str) -> str:
@@ -259,4 +310,5 @@ def parse_metadata(text: str, where: str) -> BagInfo:
         compression_format=str(data.get('compression_format', '') or ''),
         compression_mode=str(data.get('compression_mode', '') or ''),
         storage_identifier=str(data.get('storage_identifier', '')),
-        ros_distro=str(data.get('ros_distro', '') or ''), version=version)
+        ros_distro=str(data.get('ros_distro', '') or ''), version=version,
+        file_details=_file_details(data, where), custom_data=_custom_data(data, where))

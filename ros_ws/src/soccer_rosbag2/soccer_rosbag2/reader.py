@@ -1,13 +1,21 @@
-"""Reading rosbag2 MCAP bags: ours, and those real ROS 2 writes.
+"""Reading rosbag2 bags, MCAP and sqlite3: ours, and those real ROS 2 writes.
 
-A bag is a directory with metadata.yaml and its MCAP files, a directory without metadata.yaml
-(a recording that was killed: its MCAP files are read as they are), or a single ``.mcap`` file.
-Chunks may be uncompressed, zstd or lz4; messages compressed one by one by rosbag2
-(``compression_mode: message``, zstd) are decompressed. Each file is checked first (``damage``:
-its footer, summary and chunk CRCs, no reading message by message); an intact one is read by its
-summary in log-time order, and one that is damaged or cut off is read record by record past the
-damage, with what was recovered and lost kept in ``damage`` and the bag marked ``recovered``.
-A bag of which nothing at all can be read, or anything that is not a rosbag2 MCAP bag, gives a
+A bag is a directory with metadata.yaml and its storage files, a directory without
+metadata.yaml (a recording that was killed: its files are read as they are), or a single
+``.mcap`` or ``.db3`` file. Messages compressed one by one by rosbag2 (compression mode
+``message``, zstd) are decompressed; file-compressed bags are refused.
+
+Intact files are read with rosbags (both storages; MCAP chunks uncompressed, zstd or lz4, in
+log-time order), whose reader trusts the file's summary, so each MCAP file is checked first
+(``damage``: its footer, summary and chunk CRCs, no reading message by message). A damaged or
+cut-off MCAP file, which rosbags refuses, is read record by record past the damage by this
+package's own scan (``damage.salvage``, in file order), with what was recovered and lost kept in
+``damage`` and the bag marked ``recovered``. rosbags 0.11 also refuses MCAP schemas of an
+encoding it does not know, such as the ``unknown`` Jazzy writes for a service whose fields are
+all primitive: such a file is read with the mcap library. metadata.yaml is read by
+``metadata`` (any version, with errors that say where).
+
+A bag of which nothing at all can be read, or anything that is not a rosbag2 bag, gives a
 ``BagError`` that says what and where; messages that cannot be decoded (an unknown
 serialization format, message encoding or schema encoding) name their topic when they are
 read, while the summary (``info``) still reads.
@@ -21,7 +29,8 @@ from pathlib import Path
 
 import zstandard
 from mcap.reader import make_reader
-from mcap.records import Channel, Schema
+from rosbags.rosbag2 import Reader as RosbagsReader
+from rosbags.rosbag2.errors import ReaderError
 from zstandard import ZstdError
 
 from soccer_rosbag2.damage import (
@@ -35,8 +44,11 @@ from soccer_rosbag2.damage import (
 )
 from soccer_rosbag2.metadata import BagInfo, MetadataError, TopicInfo, read_metadata
 
-SCHEMA_ENCODINGS = ('ros2msg', 'ros2idl', '')
-"""'' is what rosbag2 writes when it found no definition for a type (the CDR still plays)."""
+SCHEMA_ENCODINGS = ('ros2msg', 'ros2idl', '', 'unknown')
+"""'' is what rosbag2 writes when it found no definition for a type, 'unknown' what Jazzy writes
+for a service without message-typed fields (the CDR still plays)."""
+SUFFIXES = {'mcap': '.mcap', 'sqlite3': '.db3'}
+"""Storage identifier -> the suffix of its files."""
 
 
 class BagError(ValueError):
@@ -45,45 +57,44 @@ class BagError(ValueError):
 
 @dataclass(frozen=True)
 class BagMessage:
-    """One recorded message: its topic, type, CDR bytes and times (ns since the epoch)."""
+    """One recorded message: its topic, type, CDR bytes and log time (ns since the epoch)."""
 
     topic: str
     type: str
     data: bytes
     log_time: int
     """When the recorder received it."""
-    publish_time: int
-    """When the publisher sent it."""
 
 
 class BagReader:
     """The messages and the summary of one bag."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, storage_id: str = '') -> None:
         self.path = Path(path)
         if not self.path.exists():
-            raise BagError(f'{self.path}: no such bag (directory or .mcap file)')
+            raise BagError(f'{self.path}: no such bag (directory, .mcap or .db3 file)')
         self.directory = self.path if self.path.is_dir() else self.path.parent
         self.has_metadata = self.path.is_dir() and (self.path / 'metadata.yaml').is_file()
         self._checks: dict[Path, FileCheck] = {}
+        self.metadata: BagInfo | None = None
         if self.has_metadata:
-            where = self.path / 'metadata.yaml'
             try:
-                self.metadata: BagInfo | None = read_metadata(where)
+                self.metadata = read_metadata(self.path / 'metadata.yaml')
             except MetadataError as exc:
                 raise BagError(str(exc)) from None
-            if self.metadata.storage_identifier not in ('mcap', ''):
-                raise BagError(f'{where}: storage {self.metadata.storage_identifier!r}; '
-                               'only mcap bags can be read')
+        self.storage = self._storage(storage_id)
+        if self.metadata is not None:
             self.files = [self.directory / f for f in self.metadata.files]
+        elif self.path.is_file():
+            self.files = [self.path]
         else:
-            self.metadata = None
-            self.files = ([self.path] if self.path.is_file()
-                          else sorted(self.path.glob('*.mcap'), key=_split_index))
+            self.files = sorted(self.path.glob(f'*{SUFFIXES[self.storage]}'), key=_split_index)
             if not self.files:
-                raise BagError(f'{self.path}: no metadata.yaml and no .mcap file')
+                raise BagError(f'{self.path}: no metadata.yaml and no '
+                               f'{SUFFIXES[self.storage]} file')
         self._decompressor = None
-        if self.metadata is not None and self.metadata.compression_mode:
+        if self.metadata is not None and self.metadata.compression_mode.lower() not in (
+                '', 'none'):
             mode, kind = self.metadata.compression_mode, self.metadata.compression_format
             if mode.lower() != 'message' or kind != 'zstd':
                 raise BagError(f'{self.path}: compression {mode}/{kind}: only uncompressed, '
@@ -92,8 +103,26 @@ class BagReader:
         for file in self.files:
             if not file.is_file():
                 raise BagError(f'{file}: listed in metadata.yaml but missing')
-            if file.suffix != '.mcap':
-                raise BagError(f'{file}: not an .mcap file (file-compressed bags are not read)')
+            if file.suffix != SUFFIXES[self.storage]:
+                raise BagError(f'{file}: not an {SUFFIXES[self.storage]} file of a '
+                               f'{self.storage} bag (file-compressed bags are not read)')
+
+    def _storage(self, given: str) -> str:
+        """The bag's storage: metadata.yaml's, the one given, or guessed from the files."""
+        where = self.path / 'metadata.yaml'
+        if self.metadata is not None and self.metadata.storage_identifier:
+            storage = self.metadata.storage_identifier
+        elif given:
+            storage = given
+        elif self.path.is_file():
+            storage = next((s for s, x in SUFFIXES.items() if x == self.path.suffix), 'mcap')
+        else:
+            storage = 'sqlite3' if not any(self.path.glob('*.mcap')) and any(
+                self.path.glob('*.db3')) else 'mcap'
+        if storage not in SUFFIXES:
+            raise BagError(f'{where if self.has_metadata else self.path}: storage '
+                           f'{storage!r}; only {" and ".join(SUFFIXES)} bags can be read')
+        return storage
 
     @staticmethod
     def _check_formats(topics: Iterable[TopicInfo]) -> None:
@@ -102,18 +131,6 @@ class BagReader:
                 raise BagError(f'topic {topic.name}: serialization format '
                                f'{topic.serialization_format!r} is not cdr (the bag was '
                                'written by another middleware); it cannot be decoded')
-
-    def _check_channel(self, file: Path, schema: Schema | None, channel: Channel) -> str:
-        """The channel's message type; BagError when it is not a rosbag2 CDR channel."""
-        if channel.message_encoding != 'cdr':
-            raise BagError(f'{file}: topic {channel.topic}: message encoding '
-                           f'{channel.message_encoding!r} is not cdr; it cannot be decoded')
-        if schema is None or not schema.name:
-            raise BagError(f'{file}: topic {channel.topic}: no schema names its message type')
-        if schema.encoding not in SCHEMA_ENCODINGS:
-            raise BagError(f'{file}: topic {channel.topic}: schema encoding '
-                           f'{schema.encoding!r} is not one of {", ".join(SCHEMA_ENCODINGS)}')
-        return schema.name
 
     @property
     def damage(self) -> list[Damage]:
@@ -135,11 +152,14 @@ class BagReader:
             self._check_formats(t for t in self.metadata.topics
                                 if wanted is None or t.name in wanted)
         for file in self.files:
-            yield from self._file_messages(file, wanted)
+            if self.storage == 'mcap' and not self._check(file).intact:
+                yield from self._mcap_messages(file, wanted, salvaged=True)
+            else:
+                yield from self._intact(file, wanted)
         self._require_something_read()
 
     def _check(self, file: Path) -> FileCheck:
-        """The file's check, done once: BagError when it is not an MCAP file at all."""
+        """An MCAP file's check, done once: BagError when it is not an MCAP file at all."""
         found = self._checks.get(file)
         if found is not None:
             return found
@@ -154,14 +174,42 @@ class BagReader:
         self._checks[file] = found
         return found
 
-    def _file_messages(self, file: Path, wanted: set[str] | None) -> Iterator[BagMessage]:
-        """One file's messages: by its summary when intact, else salvaged record by record."""
-        found = self._check(file)
+    def _intact(self, file: Path, wanted: set[str] | None) -> Iterator[BagMessage]:
+        """An intact file's messages in log-time order, read with rosbags."""
+        try:
+            reader = RosbagsReader(file)
+            reader.open()
+        except KeyError:  # a schema encoding rosbags does not know: the mcap library reads it
+            yield from self._mcap_messages(file, wanted)
+            return
+        except (ReaderError, *READ_ERRORS) as exc:
+            raise BagError(f'{file}: cannot be read: {exc}') from None
+        try:
+            connections = [c for c in reader.connections if wanted is None or c.topic in wanted]
+            for connection in connections:
+                self._check_topic(file, connection.topic, connection.ext.serialization_format,
+                                  connection.msgtype)
+            if connections:
+                for connection, log_time, data in reader.messages(connections):
+                    yield BagMessage(connection.topic, connection.msgtype,
+                                     self._decompressed(file, connection.topic, data), log_time)
+        except BagError:
+            raise
+        except (ReaderError, *READ_ERRORS) as exc:
+            raise BagError(f'{file}: damaged: {exc}') from None
+        finally:
+            reader.close()
+
+    def _mcap_messages(self, file: Path, wanted: set[str] | None,
+                       salvaged: bool = False) -> Iterator[BagMessage]:
+        """An MCAP file's messages, read with the mcap library in log-time order.
+
+        ``salvaged``: a damaged file, read record by record past the damage, in file order.
+        """
         with file.open('rb') as stream:
             try:
-                records: Iterator[FoundMessage] = (
-                    make_reader(stream).iter_messages(log_time_order=True) if found.intact
-                    else salvage(stream, found))
+                records = (salvage(stream, self._check(file)) if salvaged
+                           else make_reader(stream).iter_messages(log_time_order=True))
                 yield from self._decode(file, records, wanted)
             except BagError:
                 raise
@@ -177,23 +225,44 @@ class BagReader:
             raise BagError('nothing can be read from the bag: ' + '; '.join(
                 f'damaged: {d.describe()}' for d in damage))
 
+    @staticmethod
+    def _check_topic(file: Path, topic: str, encoding: str, type_name: str,
+                     schema_encoding: str = '') -> None:
+        """BagError unless a topic's messages are rosbag2 CDR of a named type."""
+        if encoding != 'cdr':
+            raise BagError(f'{file}: topic {topic}: message encoding {encoding!r} is not cdr; '
+                           'it cannot be decoded')
+        if not type_name or type_name == '__schemaless__':
+            raise BagError(f'{file}: topic {topic}: no schema names its message type')
+        if schema_encoding not in SCHEMA_ENCODINGS:
+            raise BagError(f'{file}: topic {topic}: schema encoding {schema_encoding!r} is '
+                           f'not one of {", ".join(repr(e) for e in SCHEMA_ENCODINGS)}')
+
+    def _decompressed(self, file: Path, topic: str, data: bytes) -> bytes:
+        """A message's CDR bytes, decompressed when the bag compresses messages."""
+        if self._decompressor is None:
+            return data
+        try:
+            return self._decompressor.decompress(data)
+        except ZstdError as exc:
+            raise BagError(f'{file}: topic {topic}: a message does not decompress: '
+                           f'{exc}') from None
+
     def _decode(self, file: Path, records: Iterator[FoundMessage],
                 wanted: set[str] | None) -> Iterator[BagMessage]:
-        types: dict[int, str] = {}
+        """Messages of the mcap library's (or the scan's) records, each channel checked once."""
+        checked: set[int] = set()
         for schema, channel, message in records:
             if wanted is not None and channel.topic not in wanted:
                 continue
-            kind = types.get(channel.id)
-            if kind is None:
-                kind = types[channel.id] = self._check_channel(file, schema, channel)
-            data = message.data
-            if self._decompressor is not None:
-                try:
-                    data = self._decompressor.decompress(data)
-                except ZstdError as exc:
-                    raise BagError(f'{file}: topic {channel.topic}: a message does not '
-                                   f'decompress: {exc}') from None
-            yield BagMessage(channel.topic, kind, data, message.log_time, message.publish_time)
+            type_name = schema.name if schema is not None else ''
+            if channel.id not in checked:
+                self._check_topic(file, channel.topic, channel.message_encoding, type_name,
+                                  schema.encoding if schema is not None else '')
+                checked.add(channel.id)
+            yield BagMessage(channel.topic, type_name,
+                             self._decompressed(file, channel.topic, message.data),
+                             message.log_time)
 
     def info(self) -> BagInfo:
         """The bag's summary: metadata.yaml's when every file is intact, else counted.
@@ -201,7 +270,8 @@ class BagReader:
         Counted from what can be read of the files; a bag with metadata.yaml keeps its topics'
         types and QoS, with the counts and times of what was read.
         """
-        if self.metadata is not None and all(self._check(f).intact for f in self.files):
+        if self.metadata is not None and (self.storage != 'mcap' or all(
+                self._check(f).intact for f in self.files)):
             return self.metadata
         counted = self._count()
         return counted if self.metadata is None else _with_counts(self.metadata, counted)
@@ -219,7 +289,8 @@ class BagReader:
             end = max(end, message.log_time)
             count += 1
         return BagInfo(files=[f.name for f in self.files], topics=list(topics.values()),
-                       start_ns=start, end_ns=end, message_count=count, ros_distro='')
+                       start_ns=start, end_ns=end, message_count=count, ros_distro='',
+                       storage_identifier=self.storage)
 
     def size(self) -> int:
         """Bytes of the bag's storage files (what the real tool calls the bag size)."""

@@ -1,29 +1,29 @@
-"""The text of ``ros2 bag info``, laid out as the real tool lays it out.
+"""The text of ``ros2 bag info``, laid out as Jazzy lays it out.
 
-Times are local, with nanoseconds (``Apr  9 2020 04:27:36.763032325 (1586406456.763032325)``),
-sizes in binary units with one decimal, topics one per line under ``Topic information:``.
-A bag read without its metadata.yaml says so, and whether a file was cut off or damaged; each
-damaged file gets a line of what is wrong with it and how many messages were recovered and lost.
+``format_bag_metadata`` is ``rosbag2_py/src/rosbag2_py/format_bag_metadata.cpp`` (what
+``print(metadata)`` shows): times local with nanoseconds (``Apr  9 2020 04:27:36.763032325
+(1586406456.763032325)``), sizes in binary units with one decimal, one line per topic under
+``Topic information:`` indented 19 spaces, service event topics counted apart (not in
+``Messages:``) and listed under ``Service information:`` indented 21. ``format_service_info``
+is ``format_service_info.cpp`` (``--verbose``: requests and responses per service).
+Beyond Jazzy, ``format_recovery`` says when a bag was read without its metadata.yaml and what
+was wrong with each damaged file: how many messages were recovered and lost.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from soccer_rosbag2.damage import Damage
-from soccer_rosbag2.metadata import BagInfo
+from soccer_rosbag2.metadata import BagInfo, TopicInfo
+from soccer_rosbag2.service_events import is_service_event, service_name, service_type
 
-SERVICE_EVENT_SUFFIX = '/_service_event'
-"""Topics of service introspection events: ``/<service>/_service_event``."""
-INDENT = ' ' * 19
-"""The real tool's indentation: the longest label ('Topic information: ') wide."""
-
-
-def is_service_event(topic: str, type_name: str) -> bool:
-    """Whether a recorded topic carries a service's introspection events."""
-    return topic.endswith(SERVICE_EVENT_SUFFIX) and '/srv/' in type_name \
-        and type_name.endswith('_Event')
+INDENT = 19
+"""The longest label ('Topic information: ') wide."""
+SERVICE_INFORMATION = 'Service information: '
+SERVICE_INDENT = len(SERVICE_INFORMATION)
+"""Services are indented two more than topics (``indentation_spaces + 2``)."""
 
 
 def format_size(size: int) -> str:
@@ -50,38 +50,76 @@ def format_time(ns: int) -> str:
             f'({format_seconds(ns)})')
 
 
-def format_info(info: BagInfo, size: int, has_metadata: bool = True,
-                damage: Sequence[Damage] = ()) -> str:
-    """The whole ``ros2 bag info`` text, with the damage found in the bag's files."""
-    lines = ['', 'Files:             ' + (info.files[0] if info.files else '')]
-    lines += [INDENT + f for f in info.files[1:]]
-    lines += [
-        f'Bag size:          {format_size(size)}',
-        f'Storage id:        {info.storage_identifier or "mcap"}',
-        f'ROS Distro:        {info.ros_distro or "unknown"}',
-        f'Duration:          {format_seconds(max(0, info.end_ns - info.start_ns))}s',
-        f'Start:             {format_time(info.start_ns)}',
-        f'End:               {format_time(info.end_ns)}',
-        f'Messages:          {info.message_count}',
-    ]
-    services = [t for t in info.topics if is_service_event(t.name, t.type)]
+def _indented(label: str, lines: Sequence[str], indent: int) -> str:
+    """``label`` then the first line, the others under it; just a newline when there is none."""
+    if not lines:
+        return label + '\n'
+    return label + ''.join(line + '\n' if i == 0 else ' ' * indent + line + '\n'
+                           for i, line in enumerate(lines))
+
+
+def services_of(info: BagInfo) -> list[TopicInfo]:
+    """The bag's service event topics, in its order."""
+    return [t for t in info.topics if is_service_event(t.name, t.type)]
+
+
+def format_bag_metadata(info: BagInfo, size: int, only_topic: bool = False) -> str:
+    """What Jazzy's ``format_bag_meta_data`` makes of a bag's metadata and size."""
+    services = services_of(info)
     topics = [f'Topic: {t.name} | Type: {t.type} | Count: {t.message_count} | '
               f'Serialization Format: {t.serialization_format}'
               for t in info.topics if t not in services]
-    lines.append('Topic information: ' + (topics[0] if topics else ''))
-    lines += [INDENT + t for t in topics[1:]]
-    events = [f'Service: {t.name[:-len(SERVICE_EVENT_SUFFIX)]} | '
-              f'Type: {t.type[:-len("_Event")]} | Event Count: {t.message_count} | '
-              f'Serialization Format: {t.serialization_format}' for t in services]
-    lines.append(f'Service:           {len(services)}')
-    lines.append('Service information: ' + (events[0] if events else ''))
-    lines += [INDENT + e for e in events[1:]]
+    text = '\n' + _indented('Files:             ', info.files, INDENT)
+    text += (f'Bag size:          {format_size(size)}\n'
+             f'Storage id:        {info.storage_identifier}\n'
+             f'ROS Distro:        {info.ros_distro or "unknown"}\n'
+             f'Duration:          {format_seconds(info.duration_ns)}s\n'
+             f'Start:             {format_time(info.start_ns)}\n'
+             f'End:               {format_time(info.start_ns + info.duration_ns)}\n'
+             f'Messages:          '
+             f'{info.message_count - sum(s.message_count for s in services)}\n')
+    text += _indented('Topic information: ', topics, INDENT)
+    if not only_topic:
+        text += f'Service:           {len(services)}\n{SERVICE_INFORMATION}'
+        if services:
+            text += _indented('', [
+                f'Service: {service_name(s.name)} | Type: {service_type(s.type)} | '
+                f'Event Count: {s.message_count} | '
+                f'Serialization Format: {s.serialization_format}' for s in services],
+                SERVICE_INDENT)
+    return text
+
+
+def format_service_info(info: BagInfo, calls: Mapping[str, tuple[int, int]]) -> str:
+    """What Jazzy's ``format_service_info`` makes of the requests and responses per service.
+
+    ``calls``: event topic -> (requests, responses), as ``service_events.count_calls`` counts.
+    """
+    services = services_of(info)
+    text = f'Service:           {len(services)}\n{SERVICE_INFORMATION}'
+    if not services:
+        return text
+    return text + _indented('', [
+        f'Service: {service_name(s.name)} | Type: {service_type(s.type)} | '
+        f'Request Count: {calls.get(s.name, (0, 0))[0]} | '
+        f'Response Count: {calls.get(s.name, (0, 0))[1]} | '
+        f'Serialization Format: {s.serialization_format}' for s in services], SERVICE_INDENT)
+
+
+def format_recovery(has_metadata: bool, damage: Sequence[Damage] = ()) -> str:
+    """Lines saying that a bag was counted from its files and what was wrong with them."""
+    text = ''
     if not has_metadata:
-        lines.append('Recovered:         ' + (
+        text += 'Recovered:         ' + (
             'yes: no metadata.yaml and the recording was cut off or damaged; counted from what '
-            'could be read' if damage else 'no metadata.yaml; counted from the MCAP files'))
-    damaged = [d.describe() for d in damage]
-    if damaged:
-        lines.append('Damaged:           ' + damaged[0])
-        lines += [INDENT + d for d in damaged[1:]]
-    return '\n'.join(lines) + '\n'
+            'could be read' if damage else 'no metadata.yaml; counted from its storage files'
+        ) + ' (ros2 bag reindex writes one for a bag directory)\n'
+    if damage:
+        text += _indented('Damaged:           ', [d.describe() for d in damage], INDENT)
+    return text
+
+
+def format_info(info: BagInfo, size: int, has_metadata: bool = True,
+                damage: Sequence[Damage] = ()) -> str:
+    """All that ``ros2 bag info`` prints: Jazzy's text (and print's newline), then recovery."""
+    return format_bag_metadata(info, size) + '\n' + format_recovery(has_metadata, damage)
