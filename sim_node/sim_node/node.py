@@ -49,7 +49,8 @@ from worldmodel_node.topics import (
 
 MODES = ('realtime', 'lockstep')
 CONNECT_SETTLE = 1.0
-"""Seconds the world_model readers must stay matched before the first cycle goes to them."""
+"""Seconds the world_model readers (a recorder among them) must stay matched before the
+first cycle goes to them."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
 
@@ -268,6 +269,9 @@ class SimNode(Node):
     def _settled(self, connected: bool) -> bool:
         """Whether the readers have been matched for CONNECT_SETTLE seconds on end.
 
+        Only with a recorder among them (``min_subscribers`` of 2 or more), which must see
+        every cycle; the world-model node alone gets the missed cycle again at once.
+
         This side counts a subscription as matched once it knows of it, which can be before
         the subscription's side knows of this publisher; what is published in between never
         reaches it (a recorder missed the first 4 to 54 cycles of a fast lockstep graph on a
@@ -277,6 +281,8 @@ class SimNode(Node):
         if not connected:
             self._connected_since = None
             return False
+        if self._min_subscribers < 2:  # the world-model node alone: its resend covers it
+            return True
         if self._connected_since is None:
             self._connected_since = now
         return now - self._connected_since >= CONNECT_SETTLE

@@ -78,7 +78,9 @@ def _run_tasks(name: str, seeds: int, episodes: int, workers: int, directory: Pa
     _save_run(directory, run, task_seconds)
     start = time.monotonic()
     failed = []
-    with multiprocessing.get_context('fork').Pool(workers) as pool:
+    # forkserver: workers start from a clean process, not a fork of one whose DDS or other
+    # threads hold locks (a forked worker of the test process hung at exit, CI under load).
+    with multiprocessing.get_context('forkserver').Pool(workers) as pool:
         for task, rows, seconds in pool.imap_unordered(run_task, todo):
             if isinstance(rows, str):
                 failed.append(task_file(task.variant, task.seed))
