@@ -100,6 +100,13 @@ def watcher(ros_domain: int) -> Iterator[Watcher]:
     node.close()
 
 
+@pytest.fixture
+def ports(ros_domain: int) -> tuple[int, int]:
+    """(bridge port, robot port) of this test's own, next to its ROS domain."""
+    base = 24000 + 10 * ros_domain
+    return base, base + 1
+
+
 def bridge_ports_args() -> list[str]:
     """``-p`` arguments giving robot_bridge two free loopback UDP ports of its own."""
     ports = []

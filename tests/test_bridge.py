@@ -37,13 +37,6 @@ from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_STATE
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 
 
-@pytest.fixture
-def ports(ros_domain: int) -> tuple[int, int]:
-    """(bridge port, robot port) of this test's own, next to its ROS domain."""
-    base = 24000 + 10 * ros_domain
-    return base, base + 1
-
-
 def start_bridge(spawn: Callable[..., Child], ports: tuple[int, int], *args: str) -> Child:
     bridge = spawn('robot_bridge', ROS2, 'run', 'robot_bridge', 'robot_bridge', '--ros-args',
                    '-p', f'local_port:={ports[0]}', '-p', f'robot_port:={ports[1]}',

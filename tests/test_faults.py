@@ -73,13 +73,6 @@ def test_a_restarted_simulator_is_heard_at_once_and_the_learner_carries_on(
     assert procs['learner'].poll() is None and procs['worldmodel'].poll() is None
 
 
-@pytest.fixture
-def ports(ros_domain: int) -> tuple[int, int]:
-    """(bridge port, robot port) of this test's own (test_bridge's numbering, offset by 5)."""
-    base = 24005 + 10 * ros_domain
-    return base, base + 1
-
-
 def test_a_rebooted_robot_is_heard_within_a_second_and_the_learner_carries_on(
         spawn: Callable[..., Child], watcher: Watcher, ports: tuple[int, int]) -> None:
     """The emulator behind the bridge killed and started again: its stamps and sequence restart."""
