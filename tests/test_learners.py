@@ -32,17 +32,17 @@ def at(s: int) -> np.ndarray:
 class ScriptedRng:
     """Stands in for the generator: scripted draws, to force an exploratory choice."""
 
-    def __init__(self, randoms: list[float], choices: list[int]) -> None:
-        self.randoms, self.choices = list(randoms), list(choices)
+    def __init__(self, randoms: list[float], picks: list[int]) -> None:
+        self.randoms, self.picks = list(randoms), list(picks)
 
     def random(self) -> float:
         """The next scripted uniform draw."""
         return self.randoms.pop(0)
 
-    def choice(self, options: np.ndarray) -> int:
-        """The next scripted pick (which must be one of the options)."""
-        pick = self.choices.pop(0)
-        assert pick in options
+    def integers(self, n: int) -> int:
+        """The next scripted pick among n options (its index, which must be below n)."""
+        pick = self.picks.pop(0)
+        assert 0 <= pick < n
         return pick
 
 
@@ -72,7 +72,7 @@ def test_sarsa_lambda_three_steps_by_hand() -> None:
 def test_smdp_q_lambda_by_hand_with_a_cut_after_exploring() -> None:
     coder = tabular(3)
     params = LearningParams(alpha=0.5, gamma=0.9, lam=0.8, epsilon=0.5)
-    rng = ScriptedRng(randoms=[0.9, 0.1, 0.9], choices=[1])  # exploit, explore (-> 1), exploit
+    rng = ScriptedRng(randoms=[0.9, 0.1, 0.9], picks=[1])  # exploit, explore (-> 1), exploit
     q = SmdpQLambda(coder, 2, params, rng)
     for s, values in ((0, (1.0, 0.0)), (1, (2.0, 1.0)), (2, (0.5, 3.0))):
         q.weights[:, tile(coder, s)] = values

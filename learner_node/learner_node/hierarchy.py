@@ -237,8 +237,8 @@ class HierarchicalAgent:
 
     # --- selection ------------------------------------------------------------------------
 
-    def _selector_state(self, f: Features) -> np.ndarray:
-        return np.array([float(getattr(f, d.name)) for d in SELECTOR_DIMS])
+    def _selector_state(self, f: Features) -> list[float]:
+        return [float(getattr(f, d.name)) for d in SELECTOR_DIMS]
 
     def _allowed(self, f: Features) -> np.ndarray:
         return np.array([SKILLS[name].applicable(f) for name in SKILL_NAMES])

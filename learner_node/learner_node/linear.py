@@ -10,6 +10,7 @@ the number of tilings.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,9 +71,13 @@ class LinearLearner:
         """Action values of a state given its active tiles."""
         return self.weights[:, tiles].sum(axis=1)
 
-    def state_values(self, state: np.ndarray) -> np.ndarray:
+    def tiles(self, state: Sequence[float]) -> np.ndarray:
+        """The active tiles of a state (a list of floats is the cheapest to code)."""
+        return np.array(self.coder.tile_list(state))
+
+    def state_values(self, state: Sequence[float]) -> np.ndarray:
         """Action values of a state."""
-        return self.values(self.coder.indices(state))
+        return self.values(self.tiles(state))
 
     def _keys(self, tiles: np.ndarray, action: int) -> np.ndarray:
         return action * self.coder.size + tiles
@@ -88,14 +93,14 @@ class LinearLearner:
             self.traces.apply(self.weights.reshape(-1),
                               self.params.alpha / self.coder.tilings * delta)
 
-    def _choose(self, state: np.ndarray, allowed: np.ndarray | None) -> tuple[int, bool]:
-        self._tiles = self.coder.indices(state)
+    def _choose(self, state: Sequence[float], allowed: np.ndarray | None) -> tuple[int, bool]:
+        self._tiles = self.tiles(state)
         action, greedy = epsilon_greedy(self.values(self._tiles), self.params.epsilon, self.rng,
                                         allowed)
         self._action = action
         return action, greedy
 
-    def begin(self, state: np.ndarray, allowed: np.ndarray | None = None) -> int:
+    def begin(self, state: Sequence[float], allowed: np.ndarray | None = None) -> int:
         """Start an episode (or a new execution) in ``state``: clear traces, choose."""
         self.traces.clear()
         return self._choose(state, allowed)[0]
@@ -121,7 +126,7 @@ class LinearLearner:
 class SarsaLambda(LinearLearner):
     """Linear Sarsa(lambda) with replacing traces, one step per cycle (the skills' learner)."""
 
-    def step(self, reward: float, state: np.ndarray | None, terminal: bool = False,
+    def step(self, reward: float, state: Sequence[float] | None, terminal: bool = False,
              allowed: np.ndarray | None = None) -> int | None:
         """Learn from (S, A, R, S', A') and return A' (None after a terminal step)."""
         delta = self._td_start(reward)
@@ -144,7 +149,7 @@ class SmdpQLambda(LinearLearner):
     cycles; traces decay by gamma^t * lambda and are cut after an exploratory choice.
     """
 
-    def step(self, reward: float, duration: int, state: np.ndarray | None,
+    def step(self, reward: float, duration: int, state: Sequence[float] | None,
              terminal: bool = False, allowed: np.ndarray | None = None) -> int | None:
         """Learn from one execution (S, O, R, t, S') and return the next option."""
         if duration < 1:
@@ -155,7 +160,7 @@ class SmdpQLambda(LinearLearner):
             self._tiles, self._action = None, -1
             return None
         discount = self.params.gamma ** duration
-        tiles = self.coder.indices(state)
+        tiles = self.tiles(state)
         q_next = self.values(tiles)
         best = float(q_next[allowed].max() if allowed is not None else q_next.max())
         self._update(delta + discount * best)
@@ -168,7 +173,7 @@ class SmdpQLambda(LinearLearner):
             self.traces.clear()
         return option
 
-    def truncate(self, reward: float, duration: int, state: np.ndarray,
+    def truncate(self, reward: float, duration: int, state: Sequence[float],
                  allowed: np.ndarray | None = None) -> None:
         """The episode was cut off by its time limit in ``state``, not ended there.
 

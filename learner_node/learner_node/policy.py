@@ -11,7 +11,8 @@ def greedy(q: np.ndarray, rng: np.random.Generator, allowed: np.ndarray | None =
     best = max(values)
     if values.count(best) == 1:  # plain lists: cheaper than numpy for a few dozen actions
         return values.index(best)
-    return int(rng.choice([i for i, v in enumerate(values) if v == best]))
+    ties = [i for i, v in enumerate(values) if v == best]
+    return ties[int(rng.integers(len(ties)))]  # rng.choice(ties)'s draw, at a third of its cost
 
 
 def epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator,
@@ -23,7 +24,7 @@ def epsilon_greedy(q: np.ndarray, epsilon: float, rng: np.random.Generator,
     """
     if epsilon > 0.0 and rng.random() < epsilon:
         choices = np.flatnonzero(allowed) if allowed is not None else np.arange(q.size)
-        action = int(rng.choice(choices))
+        action = int(choices[rng.integers(choices.size)])  # rng.choice's draw
         best = q[allowed].max() if allowed is not None else q.max()
         return action, bool(q[action] == best)
     return greedy(q, rng, allowed), True

@@ -13,8 +13,6 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from learner_node.tilecoding import Dimension
 from sim_node.handcoded import SKILLS as HANDCODED
 from sim_node.handcoded import aim_angle
@@ -79,9 +77,9 @@ class Skill:
         object.__setattr__(self, 'actions', tuple(
             (v, w, k) for v in self.v_levels for w in self.omega_levels for k in kicks))
 
-    def state(self, f: Features) -> np.ndarray:
-        """The skill's feature vector of a situation."""
-        return np.array([_value(f, d.name) for d in self.dims])
+    def state(self, f: Features) -> list[float]:
+        """The skill's feature vector of a situation (plain floats: the tile coder's input)."""
+        return [_value(f, d.name) for d in self.dims]
 
     @property
     def handcoded(self) -> Callable:

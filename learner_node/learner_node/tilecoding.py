@@ -12,8 +12,11 @@ tile widths, which spreads the tilings evenly without aligning them along the di
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from math import floor
+from operator import add
 
 import numpy as np
 
@@ -40,6 +43,12 @@ class Dimension:
     """True for angles: high and low are the same point."""
 
 
+TABLE_LIMIT = 1 << 20
+"""Tiles (all tilings' cells together) up to which a coder looks its hashed indices up in a
+table made once, instead of hashing every state; every default coder is far below it (the
+largest, the selector's ball-against-goal group, has 25,088)."""
+
+
 class TileCoder:
     """Maps a feature vector to one active tile index per tiling, in [0, size)."""
 
@@ -60,47 +69,84 @@ class TileCoder:
         self.size = size
         self._size_u64 = np.uint64(size)
         n = len(dims)
-        self._low = np.array([d.low for d in dims])
-        self._scale = np.array([d.tiles / (d.high - d.low) for d in dims])
-        self._tiles = np.array([d.tiles for d in dims], dtype=np.int64)
-        self._wrap = np.array([d.wrap for d in dims])
-        self._any_wrap = bool(self._wrap.any())
         # Offsets in tile widths: tiling t shifted by t * (2k + 1) / tilings along dimension k.
         odd = 2 * np.arange(n) + 1
-        self._offsets = (np.arange(tilings)[:, None] * odd[None, :] / tilings) % 1.0
+        offsets = (np.arange(tilings)[:, None] * odd[None, :] / tilings) % 1.0
         self._primes = _PRIMES[:n]
         self._tiling_hash = (np.arange(tilings, dtype=np.int64) * _TILING_PRIME
                              + np.int64(salt) * _GROUP_PRIME)
-        self._keys_seen: dict[tuple[int, ...], int] | None = None
+        self._keys_seen: dict[int, int] | None = None
+        """Each distinct cell seen (numbered over all tilings) and its table entry."""
+        # Each tiling's cells are numbered 0 .. cells - 1 (row-major over the dimensions) after
+        # those of the tilings before it. Along a dimension the cells count from 0: a wrapped
+        # one has `tiles`, the others one more on each side for what lies just outside.
+        counts = [d.tiles if d.wrap else d.tiles + 2 for d in dims]
+        self._counts = np.array(counts)
+        self._shift = np.array([0 if d.wrap else 1 for d in dims])
+        self._cells = math.prod(counts)
+        strides = [math.prod(counts[k + 1:]) for k in range(n)]
+        self._strides = np.array(strides)
+        self._bases = [t * self._cells for t in range(tilings)]
+        # Per dimension in plain numbers (a state has a few features: numpy's per-call cost
+        # would dominate): low, tiles per unit, tiles, wrap, stride, each tiling's offset.
+        self._dims = [(d.low, d.tiles / (d.high - d.low), d.tiles, d.wrap, stride, offs)
+                      for d, stride, offs in zip(dims, strides, offsets.T.tolist(), strict=True)]
+        self._table: list[int] | None = None
+        if self._cells * tilings <= TABLE_LIMIT:
+            every = np.indices(counts).reshape(n, -1).T - self._shift
+            self._table = np.concatenate([self._hash(every, t) for t in range(tilings)]).tolist()
 
     def track_collisions(self) -> None:
         """Start remembering every distinct tile seen, to report the hash collision rate."""
         self._keys_seen = {}
 
+    def _flat_cells(self, state: Sequence[float]) -> list[int]:
+        """The active cell of each tiling (numbered over all tilings) of a state of floats."""
+        flats = self._bases
+        for v, (low, scale, tiles, wrap, stride, offsets) in zip(state, self._dims, strict=True):
+            x = (v - low) * scale
+            cells = [floor(x + off) for off in offsets]
+            if wrap:  # the tile past the last is the first
+                cells = [c % tiles * stride for c in cells]
+            else:  # clipped to the range and its two outer cells
+                cells = [(0 if c < -1 else tiles + 1 if c > tiles else c + 1) * stride
+                         for c in cells]
+            flats = list(map(add, flats, cells))
+        return flats
+
+    def _coordinates_of(self, flats: list[int]) -> np.ndarray:
+        """Tile coordinates (tilings x dimensions) of each tiling's active cell."""
+        within = np.array(flats) - np.array(self._bases)
+        return within[:, None] // self._strides % self._counts - self._shift
+
     def coordinates(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
         """Integer tile coordinates (tilings x dimensions) of a state, before hashing."""
-        x = (np.asarray(state, dtype=np.float64) - self._low) * self._scale
-        coords = np.floor(x[None, :] + self._offsets).astype(np.int64)
-        # Wrapped dimensions: the tile past the last is the first. Others: clip to the range
-        # (one extra tile on each side holds what lies just outside).
-        if self._any_wrap:
-            return np.where(self._wrap, coords % self._tiles,
-                            np.minimum(np.maximum(coords, -1), self._tiles))
-        return np.minimum(np.maximum(coords, -1), self._tiles)
+        return self._coordinates_of(self._flat_cells([float(v) for v in state]))
 
-    def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
-        """The active tile of each tiling, as indices into the table (int64, length tilings)."""
-        coords = self.coordinates(state)
-        key = ((coords * self._primes).sum(axis=1) + self._tiling_hash).astype(np.uint64)
+    def _hash(self, coords: np.ndarray, tiling: int | None = None) -> np.ndarray:
+        """Table indices of tile coordinates: one row per tiling, or all rows of ``tiling``."""
+        th = self._tiling_hash if tiling is None else self._tiling_hash[tiling]
+        key = ((coords * self._primes).sum(axis=1) + th).astype(np.uint64)
         # splitmix64's finaliser spreads the linear key over every bit: the bare key modulo
         # the size collided 14 % on the selector's tiles, near twice the ideal's 6.4 %.
         key = (key ^ (key >> _S30)) * _M1
         key = (key ^ (key >> _S27)) * _M2
-        index = ((key ^ (key >> _S31)) % self._size_u64).astype(np.int64)
+        return ((key ^ (key >> _S31)) % self._size_u64).astype(np.int64)
+
+    def tile_list(self, state: Sequence[float]) -> list[int]:
+        """``indices`` of a state given as plain floats, as a list (the learners' fast path)."""
+        flats = self._flat_cells(state)
+        table = self._table
+        index = ([table[f] for f in flats] if table is not None
+                 else self._hash(self._coordinates_of(flats)).tolist())
         if self._keys_seen is not None:
-            for t, row in enumerate(coords):
-                self._keys_seen.setdefault((t, *row.tolist()), int(index[t]))
+            for flat, i in zip(flats, index, strict=True):
+                self._keys_seen.setdefault(flat, i)
         return index
+
+    def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The active tile of each tiling, as indices into the table (int64, length tilings)."""
+        return np.array(self.tile_list([float(v) for v in state]), dtype=np.int64)
 
     def tiles_seen(self) -> int:
         """Distinct tiles seen since ``track_collisions()``."""
@@ -138,17 +184,20 @@ class TileGroups:
                              f'{sorted(unknown)})')
         self.dims = tuple(dims)
         self.size = size
-        self._columns = [np.array([names.index(n) for n in group]) for group in groups]
+        self._columns = [[names.index(n) for n in group] for group in groups]
         self.coders = [TileCoder([dims[i] for i in columns], tilings, size, salt=g)
                        for g, columns in enumerate(self._columns)]
         self.tilings = tilings * len(groups)
         """Active tiles per state, over all groups."""
 
+    def tile_list(self, state: Sequence[float]) -> list[int]:
+        """``indices`` of a state given as plain floats, as a list (the learners' fast path)."""
+        return [index for c, cols in zip(self.coders, self._columns, strict=True)
+                for index in c.tile_list([state[i] for i in cols])]
+
     def indices(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
         """The active tiles of every group, as indices into the shared table."""
-        x = np.asarray(state, dtype=np.float64)
-        return np.concatenate([c.indices(x[cols])
-                               for c, cols in zip(self.coders, self._columns, strict=True)])
+        return np.array(self.tile_list([float(v) for v in state]), dtype=np.int64)
 
     def track_collisions(self) -> None:
         """Start remembering every distinct tile of every group (see ``TileCoder``)."""

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
+from sim_node import bodies
 from sim_node.config import (
     CYCLE_DT,
     MAX_SUBSTEPS,
@@ -59,13 +60,15 @@ class Robot:
     measured_v: float = 0.0
     measured_omega: float = 0.0
     last_model: WorldModel | None = None
+    static: bool = False
+    """Kinematic: placed, never driven or pushed (a static goalkeeper)."""
     _start: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0))
 
     @property
     def pose(self) -> tuple[float, float, float]:
         """True pose (m, m, rad in (-pi, pi])."""
-        x, y = self.body.position
-        return x, y, wrap_angle(self.body.angle)
+        x, y = bodies.position(self.body)
+        return x, y, wrap_angle(bodies.angle(self.body))
 
 
 @dataclass
@@ -191,7 +194,7 @@ class World:
             shape.friction = 0.4
             shape.collision_type = _ROBOT
         self.space.add(body, *outline)
-        return Robot(body=body, shapes=outline, kicker=kicker, track_id=track_id)
+        return Robot(body=body, shapes=outline, kicker=kicker, track_id=track_id, static=static)
 
     def add_opponent(self, role: OpponentRole, controller: Controller | None = None,
                      speed_factor: float = 1.0, kicker: KickerConfig = NORMAL_KICKER) -> Robot:
@@ -270,8 +273,7 @@ class World:
                 self._kick(robot)
             self._drive(robot, rv, romega)
         self._roll_ball()
-        before = [(r, r.pose) for r in (self.learner, *self.opponents)
-                  if r.body.body_type != pymunk.Body.KINEMATIC]
+        before = [(r, r.pose) for r in (self.learner, *self.opponents) if not r.static]
         self._advance()
         for robot, pose in before:
             self._measure(robot, pose)
@@ -293,22 +295,23 @@ class World:
         wall in one step and come out behind it.
         """
         limit = 0.5 * self.config.ball.radius
-        reach = (math.hypot(*self.ball.velocity) + 2 * self.config.robot.max_v) * CYCLE_DT
+        ball, space = self.ball, self.space
+        reach = (math.hypot(*bodies.velocity(ball)) + 2 * self.config.robot.max_v) * CYCLE_DT
         steps = max(SUBSTEPS, math.ceil(reach / limit))
         dt = CYCLE_DT / steps
         # Only a ball within reach of a goal line this cycle needs watching step by step.
         watch = self.done is None and (
-            abs(self.ball.position.x) + reach > self.config.field.half_length)
+            abs(bodies.position(ball)[0]) + reach > self.config.field.half_length)
         done = 0
         while done < steps:
-            speed = math.hypot(*self.ball.velocity)
+            speed = math.hypot(*bodies.velocity(ball))
             if speed * dt > limit:
                 left = (steps - done) * dt
                 finer = min(MAX_SUBSTEPS, math.ceil(speed * left / limit))
                 dt, steps = left / finer, done + finer
-                watch = watch or (self.done is None and abs(self.ball.position.x) + speed * left
-                                  > self.config.field.half_length)
-            self.space.step(dt)
+                watch = watch or (self.done is None and abs(bodies.position(ball)[0])
+                                  + speed * left > self.config.field.half_length)
+            bodies.step(space, dt)
             done += 1
             if watch and self.done is None:
                 self._check_goal()
@@ -321,15 +324,15 @@ class World:
 
     def _drive(self, robot: Robot, v_cmd: float, omega_cmd: float) -> None:
         """Set a robot's velocities for this cycle from the drive model (statics never move)."""
-        if robot.body.body_type == pymunk.Body.KINEMATIC:
+        if robot.static:
             return
         rc = self.config.robot
         robot.v_cmd = clamp_command(v_cmd, omega_cmd, rc, robot.speed_factor)[0]
         robot.v, robot.omega = drive_velocities(robot.measured_v, robot.measured_omega, v_cmd,
                                                 omega_cmd, CYCLE_DT, rc, robot.speed_factor)
         # Velocity along the heading of mid-cycle: the path follows the arc to second order.
-        theta = robot.body.angle + robot.omega * CYCLE_DT / 2
-        robot.body.velocity = (robot.v * math.cos(theta), robot.v * math.sin(theta))
+        theta = bodies.angle(robot.body) + robot.omega * CYCLE_DT / 2
+        bodies.set_velocity(robot.body, robot.v * math.cos(theta), robot.v * math.sin(theta))
         robot.body.angular_velocity = robot.omega
 
     def _kick(self, robot: Robot) -> None:
@@ -347,18 +350,18 @@ class World:
 
     def _roll_ball(self) -> None:
         """Rolling friction and damping over one cycle."""
-        vx, vy = self.ball.velocity
+        vx, vy = bodies.velocity(self.ball)
         speed = math.hypot(vx, vy)
         if speed == 0.0:
             return
         b = self.config.ball
         slower = max(0.0, speed - b.rolling_deceleration * CYCLE_DT) * (1.0 - b.damping * CYCLE_DT)
-        self.ball.velocity = (vx * slower / speed, vy * slower / speed)
+        bodies.set_velocity(self.ball, vx * slower / speed, vy * slower / speed)
 
     def _check_goal(self) -> None:
         """End the episode when the whole ball is over a goal line between the posts."""
         f, r = self.config.field, self.config.ball.radius
-        x, y = self.ball.position
+        x, y = bodies.position(self.ball)
         if abs(y) >= f.half_goal or abs(x) <= f.half_length + r:
             return
         if x > 0:
@@ -399,15 +402,15 @@ class World:
         p = self.perception
         pose = robot.pose
         x, y, theta = pose
-        ball = bx, by = self.ball.position
-        bvx, bvy = self.ball.velocity
+        ball = bx, by = bodies.position(self.ball)
+        bvx, bvy = bodies.velocity(self.ball)
         seen_ball = p.ball(x, y, theta, bx, by, bvx, bvy)
         seen = []
         for other in (self.learner, *self.opponents):
             if other is robot:
                 continue
             ox, oy, otheta = other.pose
-            ovx, ovy = other.body.velocity
+            ovx, ovy = bodies.velocity(other.body)
             role = OpponentRole.FIELD_PLAYER if other is self.learner else other.role
             opponent = p.robot(x, y, theta, other.track_id, role, ox, oy, otheta, ovx, ovy)
             if opponent is not None:
