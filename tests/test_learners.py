@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import gymnasium
@@ -11,6 +12,7 @@ import pytest
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.linear import LearningParams, SarsaLambda, SmdpQLambda
 from learner_node.tilecoding import Dimension, TileCoder
+from learner_node.traces import DEFAULT_CUTOFF
 
 
 def tabular(n_states: int) -> TileCoder:
@@ -207,13 +209,37 @@ def _resident_mb() -> float:
 
 
 def test_the_learners_memory_is_resident_from_the_start_and_bounded() -> None:
-    """Filling every weight and trace adds no memory: the bound is known at construction."""
+    """The learner's memory is known at construction.
+
+    Filling every weight adds no memory, and traces keep a bounded history.
+    """
     agent = HierarchicalAgent(seed=1)
     learners = [agent.selector] + [r.learner for r in agent.skills.values()]
-    tables = sum(lrn.weights.nbytes + lrn.traces._value.nbytes for lrn in learners) / 1e6
+    tables = sum(lrn.weights.nbytes for lrn in learners) / 1e6
     before = _resident_mb()
     for lrn in learners:
         lrn.weights[:] = 1.0
-        lrn.traces._value[:] = 1.0
-    assert tables > 30.0  # what the tables take (34.6 MB today)
+    assert tables > 15.0  # what the weight tables take (17.3 MB today)
     assert _resident_mb() - before < 0.1 * tables
+    sarsa = agent.skills['approachBall'].learner
+    rng = np.random.default_rng(2)
+    sarsa.begin([3.0, 0.0, 0.0])
+    history = math.ceil(math.log(DEFAULT_CUTOFF) / math.log(0.8)) + 1
+    for _ in range(500):
+        sarsa.step(-1.0, rng.uniform([0.0, -1.5, -1.0], [6.0, 1.5, 1.0]).tolist())
+        assert len(sarsa.traces) <= history * sarsa.coder.tilings
+
+
+def test_the_pure_python_sums_are_numpys_to_the_bit() -> None:
+    """Row sums (left to right) and one action's value (pairwise) equal numpy's own sums."""
+    rng = np.random.default_rng(7)
+    for tilings in (1, 3, 8, 32, 200):
+        coder = TileCoder([Dimension('x', 0.0, 1.0, 4)], tilings=tilings, size=4096)
+        learner = SarsaLambda(coder, 9, LearningParams(), rng)
+        learner.weights = rng.normal(size=(9, 4096)) * rng.uniform(0.1, 100.0, (9, 4096))
+        for _ in range(200):
+            tiles = rng.integers(0, 4096, tilings).tolist()
+            rows = learner.weights[:, tiles].sum(axis=1)
+            assert learner.values(tiles).tolist() == rows.tolist()
+            action = int(rng.integers(9))
+            assert learner._value(tiles, action) == learner.weights[action, tiles].sum()

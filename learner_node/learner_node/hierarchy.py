@@ -240,10 +240,10 @@ class HierarchicalAgent:
     def _selector_state(self, f: Features) -> list[float]:
         return [float(getattr(f, d.name)) for d in SELECTOR_DIMS]
 
-    def _allowed(self, f: Features) -> np.ndarray:
-        return np.array([SKILLS[name].applicable(f) for name in SKILL_NAMES])
+    def _allowed(self, f: Features) -> list[bool]:
+        return [SKILLS[name].applicable(f) for name in SKILL_NAMES]
 
-    def _begin_skill(self, option: int, f: Features, allowed: np.ndarray) -> Command:
+    def _begin_skill(self, option: int, f: Features, allowed: list[bool]) -> Command:
         if self.config.random_selection:
             option = int(self.rng.choice(np.flatnonzero(allowed)))
         name = SKILL_NAMES[option]
@@ -337,7 +337,7 @@ class HierarchicalAgent:
         allowed = self._allowed(f)
         q = self.selector.state_values(self._selector_state(f))
         current = SKILL_NAMES.index(self.active)
-        return bool(q[allowed].max() > q[current] + self.config.interrupt_margin)
+        return bool(q[np.array(allowed)].max() > q[current] + self.config.interrupt_margin)
 
     def end_episode(self, f: Features) -> None:
         """The episode ended with a goal in situation ``f`` (a terminal state).

@@ -10,8 +10,10 @@ the number of tilings.
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import add
 
 import numpy as np
 
@@ -46,7 +48,14 @@ class LearningParams:
 
 
 class LinearLearner:
-    """Weights (actions x table), traces, the current state-action, and refused updates."""
+    """Weights (actions x table), traces, the current state-action, and refused updates.
+
+    The hot path (a few active tiles and a few dozen actions per step) runs in plain Python
+    over an ``array`` of doubles laid out tile by tile, where numpy's per-call cost on arrays
+    that small would dominate; ``weights`` is a numpy view of the same memory for everything
+    else. Sums keep numpy's order, so results are those of ``weights[:, tiles].sum(axis=1)``
+    (left to right) and ``weights[a, tiles].sum()`` (pairwise) to the bit.
+    """
 
     def __init__(self, coder: TileCoder, n_actions: int, params: LearningParams,
                  rng: np.random.Generator) -> None:
@@ -54,33 +63,64 @@ class LinearLearner:
         self.n_actions = n_actions
         self.params = params
         self.rng = rng
-        # Written, not just allocated (np.zeros's pages stay virtual until touched): the table
-        # is resident from the start, so the learner's memory is known then and stays flat.
-        self.weights = np.full((n_actions, coder.size), 0.0)
-        self.traces = SparseTraces(n_actions * coder.size, params.trace_cutoff)
+        # Written, not just allocated: the table is resident from the start, so the learner's
+        # memory is known then and stays flat.
+        self._w = array('d', [0.0]) * (coder.size * n_actions)
+        self._view = self._view_of(self._w)
+        self.traces = SparseTraces(params.trace_cutoff)
         self.learning = True
         """When False, actions are still chosen, but no weight changes."""
         self.refused_updates = 0
         """TD updates refused because their error was NaN or infinite."""
         self.steps = 0
         """Updates made (or refused)."""
-        self._tiles: np.ndarray | None = None
+        self._tiles: list[int] | None = None
         self._action = -1
 
-    def values(self, tiles: np.ndarray) -> np.ndarray:
-        """Action values of a state given its active tiles."""
-        return self.weights[:, tiles].sum(axis=1)
+    def _view_of(self, w: array) -> np.ndarray:
+        return np.frombuffer(w, dtype=np.float64).reshape(self.coder.size, self.n_actions).T
 
-    def tiles(self, state: Sequence[float]) -> np.ndarray:
+    @property
+    def weights(self) -> np.ndarray:
+        """The weights as a (actions x table) numpy view; assigning copies values in."""
+        return self._view
+
+    @weights.setter
+    def weights(self, value: np.ndarray) -> None:
+        self._view[...] = value
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != '_view'}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._view = self._view_of(self._w)
+
+    def _row_sums(self, tiles: list[int]) -> list[float]:
+        """Every action's value of a state's active tiles (summed tile after tile)."""
+        w, n = self._w, self.n_actions
+        rows = [w[t * n:t * n + n] for t in tiles]
+        q = rows[0]
+        for row in rows[1:]:
+            q = list(map(add, q, row))
+        return list(q)
+
+    def _value(self, tiles: list[int], action: int) -> float:
+        """One action's value of a state's active tiles (summed pairwise, as numpy sums)."""
+        w, n = self._w, self.n_actions
+        return pairwise_sum([w[t * n + action] for t in tiles])
+
+    def values(self, tiles: Sequence[int]) -> np.ndarray:
+        """Action values of a state given its active tiles."""
+        return np.array(self._row_sums([int(t) for t in tiles]))
+
+    def tiles(self, state: Sequence[float]) -> list[int]:
         """The active tiles of a state (a list of floats is the cheapest to code)."""
-        return np.array(self.coder.tile_list(state))
+        return self.coder.tile_list(state)
 
     def state_values(self, state: Sequence[float]) -> np.ndarray:
         """Action values of a state."""
-        return self.values(self.tiles(state))
-
-    def _keys(self, tiles: np.ndarray, action: int) -> np.ndarray:
-        return action * self.coder.size + tiles
+        return np.array(self._row_sums(self.tiles(state)))
 
     def _update(self, delta: float) -> None:
         """Apply a TD error through the traces, unless it is not finite (then count it)."""
@@ -90,17 +130,16 @@ class LinearLearner:
             self.traces.clear()
             return
         if self.learning:
-            self.traces.apply(self.weights.reshape(-1),
-                              self.params.alpha / self.coder.tilings * delta)
+            self.traces.apply(self._w, self.params.alpha / self.coder.tilings * delta)
 
-    def _choose(self, state: Sequence[float], allowed: np.ndarray | None) -> tuple[int, bool]:
+    def _choose(self, state: Sequence[float], allowed: Sequence[bool] | None) -> tuple[int, bool]:
         self._tiles = self.tiles(state)
-        action, greedy = epsilon_greedy(self.values(self._tiles), self.params.epsilon, self.rng,
-                                        allowed)
+        action, greedy = epsilon_greedy(self._row_sums(self._tiles), self.params.epsilon,
+                                        self.rng, allowed)
         self._action = action
         return action, greedy
 
-    def begin(self, state: Sequence[float], allowed: np.ndarray | None = None) -> int:
+    def begin(self, state: Sequence[float], allowed: Sequence[bool] | None = None) -> int:
         """Start an episode (or a new execution) in ``state``: clear traces, choose."""
         self.traces.clear()
         return self._choose(state, allowed)[0]
@@ -119,15 +158,49 @@ class LinearLearner:
         """R - Q(S, A), with the traces of (S, A) set to 1."""
         if self._tiles is None:
             raise RuntimeError('step() before begin()')
-        self.traces.replace(self._keys(self._tiles, self._action))
-        return reward - float(self.weights[self._action, self._tiles].sum())
+        n, a = self.n_actions, self._action
+        self.traces.replace([t * n + a for t in self._tiles])
+        return reward - self._value(self._tiles, a)
+
+
+def pairwise_sum(values: list[float]) -> float:
+    """The sum of ``values`` in numpy's pairwise order (``np.add.reduce`` of a 1-D array).
+
+    Eight partial sums over strides of eight, added as a tree, the rest one by one; fewer than
+    eight values in a row; blocks beyond 128 split in halves (multiples of eight).
+    """
+    n = len(values)
+    if n == 8:
+        a, b, c, d, e, f, g, h = values
+        return ((a + b) + (c + d)) + ((e + f) + (g + h))
+    if n < 8:
+        total = 0.0
+        for v in values:
+            total += v
+        return total
+    if n > PAIRWISE_BLOCK:
+        half = n // 2
+        half -= half % 8
+        return pairwise_sum(values[:half]) + pairwise_sum(values[half:])
+    r = values[:8]
+    end = n - n % 8
+    for i in range(8, end, 8):
+        r = list(map(add, r, values[i:i + 8]))
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for v in values[end:]:
+        total += v
+    return total
+
+
+PAIRWISE_BLOCK = 128
+"""numpy's PW_BLOCKSIZE: longer sums are split in halves."""
 
 
 class SarsaLambda(LinearLearner):
     """Linear Sarsa(lambda) with replacing traces, one step per cycle (the skills' learner)."""
 
     def step(self, reward: float, state: Sequence[float] | None, terminal: bool = False,
-             allowed: np.ndarray | None = None) -> int | None:
+             allowed: Sequence[bool] | None = None) -> int | None:
         """Learn from (S, A, R, S', A') and return A' (None after a terminal step)."""
         delta = self._td_start(reward)
         if terminal:
@@ -135,7 +208,7 @@ class SarsaLambda(LinearLearner):
             self._tiles, self._action = None, -1
             return None
         action, _ = self._choose(state, allowed)  # from the weights before this update
-        delta += self.params.gamma * float(self.weights[action, self._tiles].sum())
+        delta += self.params.gamma * self._value(self._tiles, action)
         self._update(delta)
         self.traces.decay(self.params.gamma * self.params.lam)
         return action
@@ -149,8 +222,12 @@ class SmdpQLambda(LinearLearner):
     cycles; traces decay by gamma^t * lambda and are cut after an exploratory choice.
     """
 
+    def _best(self, tiles: list[int], allowed: Sequence[bool] | None) -> float:
+        q = self._row_sums(tiles)
+        return max(q if allowed is None else [v for v, ok in zip(q, allowed, strict=True) if ok])
+
     def step(self, reward: float, duration: int, state: Sequence[float] | None,
-             terminal: bool = False, allowed: np.ndarray | None = None) -> int | None:
+             terminal: bool = False, allowed: Sequence[bool] | None = None) -> int | None:
         """Learn from one execution (S, O, R, t, S') and return the next option."""
         if duration < 1:
             raise ValueError(f'duration must be at least one cycle, got {duration}')
@@ -161,10 +238,8 @@ class SmdpQLambda(LinearLearner):
             return None
         discount = self.params.gamma ** duration
         tiles = self.tiles(state)
-        q_next = self.values(tiles)
-        best = float(q_next[allowed].max() if allowed is not None else q_next.max())
-        self._update(delta + discount * best)
-        option, greedy = epsilon_greedy(self.values(tiles), self.params.epsilon, self.rng,
+        self._update(delta + discount * self._best(tiles, allowed))
+        option, greedy = epsilon_greedy(self._row_sums(tiles), self.params.epsilon, self.rng,
                                         allowed)
         self._tiles, self._action = tiles, option
         if greedy:
@@ -174,14 +249,13 @@ class SmdpQLambda(LinearLearner):
         return option
 
     def truncate(self, reward: float, duration: int, state: Sequence[float],
-                 allowed: np.ndarray | None = None) -> None:
+                 allowed: Sequence[bool] | None = None) -> None:
         """The episode was cut off by its time limit in ``state``, not ended there.
 
         A time limit is not part of the task: the open step is learned towards the value of
         where it was cut (reward plus gamma^t max Q there), then closed without a next choice.
         """
         delta = self._td_start(reward)
-        q_next = self.state_values(state)
-        best = float(q_next[allowed].max() if allowed is not None else q_next.max())
-        self._update(delta + self.params.gamma ** duration * best)
+        self._update(delta + self.params.gamma ** duration
+                     * self._best(self.tiles(state), allowed))
         self.abandon()

@@ -1,12 +1,15 @@
 """Sparse replacing eligibility traces over a linear weight table.
 
-Only the eligible entries are visited: their flat indices into the weights are kept in a list,
-their values in a table of the weights' size (so finding and replacing a trace costs one
-lookup). Each step they decay, and those below a cutoff are dropped. Dense traces, updated over
-the whole table every step, cost hundreds of times more.
+Only the eligible entries are kept: a dict from flat weight index to trace, so finding and
+replacing a trace costs one lookup. Each step they decay, and those below a cutoff are dropped,
+so at most (steps of history x active tiles) entries live at once. Dense traces, updated over
+the whole table every step, cost hundreds of times more; plain Python over the few dozen live
+entries costs less than numpy's per-call overhead on arrays that small.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterable, MutableSequence
 
 import numpy as np
 
@@ -15,43 +18,40 @@ DEFAULT_CUTOFF = 0.01
 
 
 class SparseTraces:
-    """Replacing traces on flat weight indices in [0, size)."""
+    """Replacing traces on flat weight indices."""
 
-    def __init__(self, size: int, cutoff: float = DEFAULT_CUTOFF) -> None:
+    def __init__(self, cutoff: float = DEFAULT_CUTOFF) -> None:
         self.cutoff = cutoff
-        self._value = np.full(size, 0.0)  # resident from the start, as the weights
-        self.keys = np.empty(0, dtype=np.int64)
+        self._traces: dict[int, float] = {}
+
+    @property
+    def keys(self) -> np.ndarray:
         """The eligible flat indices, each once."""
+        return np.array(list(self._traces), dtype=np.int64)
 
     @property
     def values(self) -> np.ndarray:
         """The traces of ``keys``, in the same order."""
-        return self._value[self.keys]
+        return np.array(list(self._traces.values()))
+
+    def __len__(self) -> int:
+        return len(self._traces)
 
     def clear(self) -> None:
         """Forget every trace (episode start, or a cut after an exploratory choice)."""
-        self._value[self.keys] = 0.0
-        self.keys = np.empty(0, dtype=np.int64)
+        self._traces = {}
 
-    def replace(self, keys: np.ndarray) -> None:
+    def replace(self, keys: Iterable[int]) -> None:
         """Set the traces of ``keys`` (unique flat indices) to 1."""
-        new = keys[self._value[keys] == 0.0]
-        if new.size:
-            self.keys = np.concatenate((self.keys, new))
-        self._value[keys] = 1.0
+        self._traces.update(dict.fromkeys(keys, 1.0))
 
     def decay(self, factor: float) -> None:
         """Multiply every trace by ``factor`` and drop those below the cutoff."""
-        values = self._value[self.keys] * factor
-        keep = values >= self.cutoff
-        if keep.all():
-            self._value[self.keys] = values
-            return
-        self._value[self.keys[~keep]] = 0.0
-        self.keys = self.keys[keep]
-        self._value[self.keys] = values[keep]
+        cutoff = self.cutoff
+        self._traces = {k: v for k, v in ((k, v * factor) for k, v in self._traces.items())
+                        if v >= cutoff}
 
-    def apply(self, weights_flat: np.ndarray, step: float) -> None:
-        """``weights += step * traces`` (keys are unique, so plain fancy indexing is exact)."""
-        if self.keys.size:
-            weights_flat[self.keys] += step * self._value[self.keys]
+    def apply(self, weights: MutableSequence[float], step: float) -> None:
+        """``weights += step * traces`` over the eligible entries (flat indices)."""
+        for k, v in self._traces.items():
+            weights[k] += step * v
