@@ -12,7 +12,7 @@ import pytest
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.linear import LearningParams, SarsaLambda, SmdpQLambda
 from learner_node.tilecoding import Dimension, TileCoder
-from learner_node.traces import DEFAULT_CUTOFF
+from learner_node.traces import DEFAULT_CUTOFF, SparseTraces
 
 
 def tabular(n_states: int) -> TileCoder:
@@ -243,3 +243,30 @@ def test_the_pure_python_sums_are_numpys_to_the_bit() -> None:
             assert learner.values(tiles).tolist() == rows.tolist()
             action = int(rng.integers(9))
             assert learner._value(tiles, action) == learner.weights[action, tiles].sum()
+
+
+def test_grouped_traces_are_traces_decayed_one_by_one() -> None:
+    """Grouped traces are exactly a plain dict of traces, each multiplied on its own.
+
+    Through replacing, decaying by varying factors, cutting off, applying and clearing.
+    """
+    rng = np.random.default_rng(3)
+    traces, reference = SparseTraces(cutoff=0.05), {}
+    weights, expected = [0.0] * 64, [0.0] * 64
+    for _ in range(400):
+        keys = rng.choice(64, size=int(rng.integers(1, 9)), replace=False).tolist()
+        traces.replace(keys)
+        reference.update(dict.fromkeys(keys, 1.0))
+        step = float(rng.normal())
+        traces.apply(weights, step)
+        for k, v in reference.items():
+            expected[k] += step * v
+        factor = float(rng.choice([0.8, 0.9 ** 3 * 0.8, 0.5]))
+        traces.decay(factor)
+        reference = {k: v * factor for k, v in reference.items() if v * factor >= 0.05}
+        assert dict(zip(traces.keys.tolist(), traces.values.tolist(), strict=True)) == reference
+        assert len(traces) == len(reference)
+        if rng.random() < 0.05:
+            traces.clear()
+            reference = {}
+    assert weights == expected

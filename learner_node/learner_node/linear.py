@@ -50,11 +50,13 @@ class LearningParams:
 class LinearLearner:
     """Weights (actions x table), traces, the current state-action, and refused updates.
 
-    The hot path (a few active tiles and a few dozen actions per step) runs in plain Python
-    over an ``array`` of doubles laid out tile by tile, where numpy's per-call cost on arrays
-    that small would dominate; ``weights`` is a numpy view of the same memory for everything
-    else. Sums keep numpy's order, so results are those of ``weights[:, tiles].sum(axis=1)``
-    (left to right) and ``weights[a, tiles].sum()`` (pairwise) to the bit.
+    A step touches a few active tiles of a few dozen actions, where numpy's per-call cost
+    would dominate: the weights live in an ``array`` of doubles laid out tile by tile, so a
+    tile's action values lie together; one action's value and the trace updates run over it
+    in plain Python, and ``weights`` is a numpy (actions x table) view of the same memory for
+    everything else. Sums keep numpy's orders, so values are those of
+    ``weights[:, tiles].sum(axis=1)`` (tile after tile) and ``weights[a, tiles].sum()``
+    (pairwise) to the bit.
     """
 
     def __init__(self, coder: TileCoder, n_actions: int, params: LearningParams,
@@ -66,7 +68,7 @@ class LinearLearner:
         # Written, not just allocated: the table is resident from the start, so the learner's
         # memory is known then and stays flat.
         self._w = array('d', [0.0]) * (coder.size * n_actions)
-        self._view = self._view_of(self._w)
+        self._view, self._by_tile = self._views_of(self._w)
         self.traces = SparseTraces(params.trace_cutoff)
         self.learning = True
         """When False, actions are still chosen, but no weight changes."""
@@ -77,8 +79,10 @@ class LinearLearner:
         self._tiles: list[int] | None = None
         self._action = -1
 
-    def _view_of(self, w: array) -> np.ndarray:
-        return np.frombuffer(w, dtype=np.float64).reshape(self.coder.size, self.n_actions).T
+    def _views_of(self, w: array) -> tuple[np.ndarray, np.ndarray]:
+        """(actions x table) and (table x actions) numpy views of the weights' memory."""
+        by_tile = np.frombuffer(w, dtype=np.float64).reshape(self.coder.size, self.n_actions)
+        return by_tile.T, by_tile
 
     @property
     def weights(self) -> np.ndarray:
@@ -90,20 +94,15 @@ class LinearLearner:
         self._view[...] = value
 
     def __getstate__(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k != '_view'}
+        return {k: v for k, v in self.__dict__.items() if k not in ('_view', '_by_tile')}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._view = self._view_of(self._w)
+        self._view, self._by_tile = self._views_of(self._w)
 
     def _row_sums(self, tiles: list[int]) -> list[float]:
         """Every action's value of a state's active tiles (summed tile after tile)."""
-        w, n = self._w, self.n_actions
-        rows = [w[t * n:t * n + n] for t in tiles]
-        q = rows[0]
-        for row in rows[1:]:
-            q = list(map(add, q, row))
-        return list(q)
+        return self._by_tile[tiles].sum(axis=0).tolist()
 
     def _value(self, tiles: list[int], action: int) -> float:
         """One action's value of a state's active tiles (summed pairwise, as numpy sums)."""
