@@ -26,7 +26,9 @@ def test_reads_are_pymunks_properties() -> None:
         assert bodies.velocity(body) == tuple(body.velocity)
         assert bodies.angle(body) == body.angle
     bodies.set_velocity(world.ball, 0.25, -1.5)
+    bodies.set_angular_velocity(world.learner.body, 0.75)
     assert tuple(world.ball.velocity) == (0.25, -1.5)
+    assert world.learner.body.angular_velocity == 0.75
 
 
 def test_step_is_pymunks_step() -> None:

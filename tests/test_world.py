@@ -11,6 +11,7 @@ import numpy as np
 import pymunk
 import pytest
 
+from sim_node import bodies
 from sim_node.config import (
     CYCLE_DT,
     NORMAL_KICKER,
@@ -220,7 +221,7 @@ def test_ball_never_leaves_the_field() -> None:
 
 
 
-def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall() -> None:
+def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall(monkeypatch) -> None:
     """A ball the solver shoots off within a cycle bounces off the wall instead of crossing it.
 
     fig2's strong-kicker seed 4, cycle 105883: pinned between a turning robot's finger and the
@@ -232,17 +233,17 @@ def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall() -> None:
     f, r = world.config.field, world.config.ball.radius
     world.place_robot(world.learner, 0.0, -1.5, 0.0)
     world.place_ball(-3.4, f.half_width - r - 0.01)
-    step, calls = world.space.step, []
+    step, calls = bodies.step, []
 
-    def squeezed(dt: float) -> None:
-        step(dt)
+    def squeezed(space: pymunk.Space, dt: float) -> None:
+        step(space, dt)
         calls.append(dt)
         if len(calls) == 1:
             world.ball.velocity = (1.8, 23.0)  # metres per second, into the wall
 
-    world.space.step = squeezed
+    monkeypatch.setattr(bodies, 'step', squeezed)
     world.step(0.0, 0.0)
-    world.space.step = step
+    monkeypatch.undo()
     x, y = world.ball.position
     assert f.inside(x, y, margin=-r / 2) and world.ball.velocity.y < 0.0  # bounced back
     assert len(calls) > 30 and sum(calls) == pytest.approx(CYCLE_DT)  # the rest cut finer

@@ -137,7 +137,7 @@ class TileCoder:
         """``indices`` of a state given as plain floats, as a list (the learners' fast path)."""
         flats = self._flat_cells(state)
         table = self._table
-        index = ([table[f] for f in flats] if table is not None
+        index = (list(map(table.__getitem__, flats)) if table is not None
                  else self._hash(self._coordinates_of(flats)).tolist())
         if self._keys_seen is not None:
             for flat, i in zip(flats, index, strict=True):

@@ -2,8 +2,10 @@
 
 ``ros2 run sim_node bench [--cycles N] [--repeats R] [--scenario S] [--profile]``. Each repeat
 runs N cycles of a scenario under a fixed, varied command sequence (episodes reset as they end)
-and the median rate is reported, since the machines are shared and noisy. ``--profile`` prints
-where the time goes.
+and the median rate is reported, since the machines are shared and noisy. Beside it, the rate
+pymunk's own step would allow (the seconds spent inside Chipmunk's ``cpSpaceStep`` over the
+same cycles), so the distance to the physics limit is visible. ``--profile`` prints where the
+time goes.
 """
 
 from __future__ import annotations
@@ -15,7 +17,12 @@ import pstats
 import statistics
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
+import pymunk
+
+from sim_node import bodies
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 
@@ -31,8 +38,33 @@ def run(world: World, scenario: str, cycles: int) -> float:
     return cycles / (time.perf_counter() - start)
 
 
+@contextmanager
+def physics_clock() -> Iterator[list[float]]:
+    """Seconds spent in the physics step while the block runs (the one-element list's value)."""
+    spent = [0.0]
+    step = bodies.step
+
+    def timed(space: pymunk.Space, dt: float) -> None:
+        start = time.perf_counter()
+        step(space, dt)
+        spent[0] += time.perf_counter() - start
+
+    bodies.step = timed
+    try:
+        yield spent
+    finally:
+        bodies.step = step
+
+
+def physics_rate(world: World, scenario: str, cycles: int) -> float:
+    """Cycles per second if a cycle cost only its physics steps (pymunk's own step time)."""
+    with physics_clock() as spent:
+        run(world, scenario, cycles)
+    return cycles / spent[0]
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print the median rate over the repeats (and a profile when asked)."""
+    """Print the median rate over the repeats, the physics limit (and a profile when asked)."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--cycles', type=int, default=20000, help='cycles per repeat')
     parser.add_argument('--repeats', type=int, default=5, help='repeats; the median is reported')
@@ -42,10 +74,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.cycles <= 0 or args.repeats <= 0:
         parser.error('--cycles and --repeats must be positive')
     world = World(seed=0)
-    rates = [run(world, args.scenario, args.cycles) for _ in range(args.repeats)]
-    print(f'world alone, scenario {args.scenario}: median {statistics.median(rates):,.0f} '
-          f'cycles/s over {args.repeats} x {args.cycles} cycles '
-          f'(min {min(rates):,.0f}, max {max(rates):,.0f})')
+    rates, limits = [], []
+    for _ in range(args.repeats):
+        rates.append(run(world, args.scenario, args.cycles))
+        limits.append(physics_rate(world, args.scenario, args.cycles))
+    rate, limit = statistics.median(rates), statistics.median(limits)
+    print(f'world alone, scenario {args.scenario}: median {rate:,.0f} cycles/s over '
+          f'{args.repeats} x {args.cycles} cycles (min {min(rates):,.0f}, max {max(rates):,.0f}); '
+          f"pymunk's step alone would allow {limit:,.0f} cycles/s: the world runs at "
+          f'{rate / limit:.2f} of the physics limit')
     if args.profile:
         profiler = cProfile.Profile()
         profiler.runcall(run, world, args.scenario, args.cycles)

@@ -35,6 +35,11 @@ def set_velocity(body: pymunk.Body, vx: float, vy: float) -> None:
     lib.cpBodySetVelocity(body._body, (vx, vy))
 
 
+def set_angular_velocity(body: pymunk.Body, omega: float) -> None:
+    """Set a body's angular velocity (rad/s)."""
+    lib.cpBodySetAngularVelocity(body._body, omega)
+
+
 def step(space: pymunk.Space, dt: float) -> None:
     """``space.step(dt)``, through pymunk when it has bookkeeping to do, else straight to C.
 

@@ -275,14 +275,13 @@ class World:
         self._roll_ball()
         before = [(r, r.pose) for r in (self.learner, *self.opponents) if not r.static]
         self._advance()
-        for robot, pose in before:
-            self._measure(robot, pose)
+        learner_pose = [self._measure(robot, pose) for robot, pose in before][0]  # learner 1st
         self._time_ns += _CYCLE_NS
         self.episode_time += CYCLE_DT
         self.cycle += 1
         if self.done is None and self.episode_time >= self.episode_timeout - 1e-9:
             self.done = EpisodeEnd.TIMEOUT
-        self._model = self._observe_for(self.learner)
+        self._model = self._observe_for(self.learner, learner_pose)
         return self._model
 
     def _advance(self) -> None:
@@ -333,7 +332,7 @@ class World:
         # Velocity along the heading of mid-cycle: the path follows the arc to second order.
         theta = bodies.angle(robot.body) + robot.omega * CYCLE_DT / 2
         bodies.set_velocity(robot.body, robot.v * math.cos(theta), robot.v * math.sin(theta))
-        robot.body.angular_velocity = robot.omega
+        bodies.set_angular_velocity(robot.body, robot.omega)
 
     def _kick(self, robot: Robot) -> None:
         """Fire a charged kicker; the ball flies only if it sits between the fingers."""
@@ -371,15 +370,17 @@ class World:
             self.goals_against += 1
             self.done = EpisodeEnd.GOAL_AGAINST
 
-    def _measure(self, robot: Robot, before: tuple[float, float, float]) -> None:
-        """Velocities over the cycle as odometry measures them, and the stall flag."""
-        x, y, theta = robot.pose
+    def _measure(self, robot: Robot,
+                 before: tuple[float, float, float]) -> tuple[float, float, float]:
+        """Velocities over the cycle as odometry measures them, and the stall flag; the pose."""
+        x, y, theta = pose = robot.pose
         dx, dy = x - before[0], y - before[1]
         robot.measured_v = (dx * math.cos(theta) + dy * math.sin(theta)) / CYCLE_DT
         robot.measured_omega = math.remainder(theta - before[2], math.tau) / CYCLE_DT
         rc = self.config.robot
         robot.stalled = (abs(robot.v_cmd) > rc.stall_command
                          and math.hypot(dx, dy) / CYCLE_DT < rc.stall_speed)
+        return pose
 
     def _in_fingers(self, pose: tuple[float, float, float],
                     ball: tuple[float, float]) -> bool:
@@ -393,14 +394,15 @@ class World:
 
     # --- perception -------------------------------------------------------------------------
 
-    def _observe_for(self, robot: Robot) -> WorldModel:
+    def _observe_for(self, robot: Robot,
+                     pose: tuple[float, float, float] | None = None) -> WorldModel:
         """A robot's world model: what its sensors report, in its own field frame.
 
         An opponent attacks -x, so its field frame is the learner's turned by pi: the same
-        hand-coded player then drives either robot.
+        hand-coded player then drives either robot. ``pose``: the robot's, when just read.
         """
         p = self.perception
-        pose = robot.pose
+        pose = robot.pose if pose is None else pose
         x, y, theta = pose
         ball = bx, by = bodies.position(self.ball)
         bvx, bvy = bodies.velocity(self.ball)
