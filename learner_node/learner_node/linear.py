@@ -106,8 +106,8 @@ class LinearLearner:
 
     def _value(self, tiles: list[int], action: int) -> float:
         """One action's value of a state's active tiles (summed pairwise, as numpy sums)."""
-        w, n = self._w, self.n_actions
-        return pairwise_sum([w[t * n + action] for t in tiles])
+        n = self.n_actions
+        return pairwise_sum(list(map(self._w.__getitem__, [t * n + action for t in tiles])))
 
     def values(self, tiles: Sequence[int]) -> np.ndarray:
         """Action values of a state given its active tiles."""
@@ -158,8 +158,9 @@ class LinearLearner:
         if self._tiles is None:
             raise RuntimeError('step() before begin()')
         n, a = self.n_actions, self._action
-        self.traces.replace([t * n + a for t in self._tiles])
-        return reward - self._value(self._tiles, a)
+        keys = [t * n + a for t in self._tiles]
+        self.traces.replace(keys)
+        return reward - pairwise_sum(list(map(self._w.__getitem__, keys)))
 
 
 def pairwise_sum(values: list[float]) -> float:

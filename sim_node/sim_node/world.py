@@ -275,13 +275,13 @@ class World:
         self._roll_ball()
         before = [(r, r.pose) for r in (self.learner, *self.opponents) if not r.static]
         self._advance()
-        learner_pose = [self._measure(robot, pose) for robot, pose in before][0]  # learner 1st
+        poses = [self._measure(robot, pose) for robot, pose in before]
         self._time_ns += _CYCLE_NS
         self.episode_time += CYCLE_DT
         self.cycle += 1
         if self.done is None and self.episode_time >= self.episode_timeout - 1e-9:
             self.done = EpisodeEnd.TIMEOUT
-        self._model = self._observe_for(self.learner, learner_pose)
+        self._model = self._observe_for(self.learner, poses[0])  # the learner is first
         return self._model
 
     def _advance(self) -> None:

@@ -50,6 +50,7 @@ REASONS = (NON_FINITE, OUT_OF_FIELD, STAMP_NOT_RISING, OTHER_SOURCE, BAD_VALUE)
 
 _FLOATS = ('stamp', 'x', 'y', 'theta', 'v', 'omega', 'ball_x', 'ball_y', 'ball_vx', 'ball_vy')
 _OPPONENT_FLOATS = ('x', 'y', 'theta', 'vx', 'vy')
+_COUNTER_LIMITS = {name: 1 << bits for name, bits in COUNTER_BITS.items()}
 _ENDS = frozenset(EpisodeEnd)
 _ROLES = frozenset(OpponentRole)
 
@@ -128,12 +129,14 @@ def _bad_count(m: WorldModel) -> Rejected | None:
     """A stamp, counter or enum outside what its message field can carry."""
     if not 0.0 <= m.stamp < MAX_STAMP:
         return Rejected(BAD_VALUE, f'stamp {m.stamp:.6g} s is outside [0, 2^31) s')
-    for name, bits in COUNTER_BITS.items():
+    for name, limit in _COUNTER_LIMITS.items():
         value = getattr(m, name)
-        if not 0 <= value < 1 << bits:
-            return Rejected(BAD_VALUE, f'{name} {value} is outside [0, 2^{bits})')
+        if not 0 <= value < limit:
+            return Rejected(BAD_VALUE, f'{name} {value} is outside [0, 2^{COUNTER_BITS[name]})')
     if m.last_episode_end not in _ENDS:
         return Rejected(BAD_VALUE, f'last_episode_end {m.last_episode_end} is not an END_* value')
+    if not m.opponents:
+        return None
     if len(m.opponents) > MAX_OPPONENTS:
         return Rejected(BAD_VALUE, f'opponents: {len(m.opponents)}, at most {MAX_OPPONENTS}')
     for i, o in enumerate(m.opponents):
@@ -147,37 +150,44 @@ def _bad_count(m: WorldModel) -> Rejected | None:
 
 def _out_of_field(m: WorldModel, config: ProcessingConfig) -> Rejected | None:
     """The first position (own, the ball's when seen, the opponents') outside the field."""
-    places = [('', m.x, m.y)]
-    if m.ball_visible:
-        places.append(('ball_', m.ball_x, m.ball_y))
-    places += [(i, o.x, o.y) for i, o in enumerate(m.opponents)]
-    margin = config.field_margin
-    for where, x, y in places:
-        if not config.field.inside(x, y, margin):
-            prefix = where if isinstance(where, str) else f'opponents[{where}].'
-            return Rejected(OUT_OF_FIELD, f'{prefix}x, {prefix}y = ({x:.3g}, {y:.3g}) m: outside '
-                                          f'the field and its {margin:g} m margin')
+    margin, inside = config.field_margin, config.field.inside
+    if not inside(m.x, m.y, margin):
+        return _outside('', m.x, m.y, margin)
+    if m.ball_visible and not inside(m.ball_x, m.ball_y, margin):
+        return _outside('ball_', m.ball_x, m.ball_y, margin)
+    for i, o in enumerate(m.opponents):
+        if not inside(o.x, o.y, margin):
+            return _outside(f'opponents[{i}].', o.x, o.y, margin)
     return None
+
+
+def _outside(prefix: str, x: float, y: float, margin: float) -> Rejected:
+    return Rejected(OUT_OF_FIELD, f'{prefix}x, {prefix}y = ({x:.3g}, {y:.3g}) m: outside '
+                                  f'the field and its {margin:g} m margin')
 
 
 def _bad_motion(m: WorldModel) -> Rejected | None:
     """The first heading beyond [-pi, pi], speed beyond MAX_SPEED or turn beyond MAX_OMEGA."""
-    for i, theta in enumerate([m.theta] + [o.theta for o in m.opponents]):
-        if abs(theta) > MAX_HEADING:
-            name = 'theta' if i == 0 else f'opponents[{i - 1}].theta'
-            return Rejected(BAD_VALUE, f'{name} {theta:.6g} rad is outside [-pi, pi]')
+    if abs(m.theta) > MAX_HEADING:
+        return Rejected(BAD_VALUE, f'theta {m.theta:.6g} rad is outside [-pi, pi]')
+    for i, o in enumerate(m.opponents):
+        if abs(o.theta) > MAX_HEADING:
+            return Rejected(BAD_VALUE, f'opponents[{i}].theta {o.theta:.6g} rad is outside '
+                                       f'[-pi, pi]')
     if abs(m.omega) > MAX_OMEGA:
         return Rejected(BAD_VALUE, f'omega {m.omega:.3g} rad/s is beyond {MAX_OMEGA:.3g} rad/s')
-    speeds = [('v', abs(m.v))]
-    if m.ball_visible:
-        speeds.append(('ball_vx, ball_vy', math.hypot(m.ball_vx, m.ball_vy)))
-    speeds += [(i, math.hypot(o.vx, o.vy)) for i, o in enumerate(m.opponents)]
-    for which, speed in speeds:
-        if speed > MAX_SPEED:
-            name = (which if isinstance(which, str)
-                    else f'opponents[{which}].vx, opponents[{which}].vy')
-            return Rejected(BAD_VALUE, f'{name}: {speed:.3g} m/s is beyond {MAX_SPEED:g} m/s')
+    if abs(m.v) > MAX_SPEED:
+        return _too_fast('v', abs(m.v))
+    if m.ball_visible and math.hypot(m.ball_vx, m.ball_vy) > MAX_SPEED:
+        return _too_fast('ball_vx, ball_vy', math.hypot(m.ball_vx, m.ball_vy))
+    for i, o in enumerate(m.opponents):
+        if math.hypot(o.vx, o.vy) > MAX_SPEED:
+            return _too_fast(f'opponents[{i}].vx, opponents[{i}].vy', math.hypot(o.vx, o.vy))
     return None
+
+
+def _too_fast(name: str, speed: float) -> Rejected:
+    return Rejected(BAD_VALUE, f'{name}: {speed:.3g} m/s is beyond {MAX_SPEED:g} m/s')
 
 
 class BallTracker:
