@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from pathlib import Path
@@ -28,6 +29,7 @@ from learner_node.experiments import (
     summarise_fig3,
     summarise_table1,
 )
+from learner_node.experiments.progress import Progress
 from learner_node.experiments.skills import run_skills
 from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig
 from learner_node.skills import SKILL_NAMES
@@ -273,3 +275,25 @@ def test_a_failing_task_keeps_the_others_for_resume(tmp_path: Path,
     resumed = run_experiment('fig1', seeds=2, episodes=3, workers=2, out=tmp_path,
                              pretrain_executions=5, resume=True)
     assert resumed['resumed_tasks'] == 6
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize('tty', [True, False], ids=['terminal', 'pipe'])
+def test_progress_counts_done_running_and_failed(tty: bool) -> None:
+    out = _Terminal() if tty else io.StringIO()
+    with Progress('fig1', total=4, done=1, slots=2, file=out) as progress:
+        progress.finished('handcoded seed 0', 2.0, None)
+        progress.finished('handcoded seed 1', 3.0, 'Traceback: boom')
+    text = out.getvalue()
+    assert 'fig1: handcoded seed 0 done in 2 s (2/4, ' in text
+    assert 'fig1: handcoded seed 1 FAILED after 3 s:\nTraceback: boom\n' in text
+    assert '3/4 tasks, 1 running, 1 failed' in text
+    # A terminal's bar is redrawn in place; into a pipe every status is a line of its own.
+    assert ('\r' in text and '%|' in text) if tty else ('\r' not in text and '%|' not in text)
+    if not tty:
+        first = 'fig1: 1/4 tasks, 2 running, 0 failed [00:00 elapsed, ? left]'
+        assert text.splitlines()[0] == first

@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from learner_node.plots import learning_curve, moving_mean
-from learner_node.trainer import ProgressBar
+from learner_node.progress import ProgressBar
 
 
 def test_moving_mean_averages_the_last_window() -> None:
@@ -33,4 +33,16 @@ def test_progress_into_a_file_is_a_line_per_tenth(capsys: pytest.CaptureFixture)
     for done in range(1, 1001):
         bar.update(done, f'success {done / 10:.0f} %')
     lines = capsys.readouterr().err.splitlines()
-    assert len(lines) == 10 and lines[-1].startswith('skill [###') and '1000/1000' in lines[-1]
+    assert '\r' not in ''.join(lines)
+    # The start, then a line at every tenth of the way (tqdm's closing line may repeat it).
+    assert 11 <= len(lines) <= 12 and lines[0].startswith('skill   0%|') and '0/1000' in lines[0]
+    assert [line.split('| ')[1].split(',')[0] for line in lines[1:11]] == [
+        f'{100 * k}/1000' for k in range(1, 11)]
+    assert lines[-1].startswith('skill 100%|') and 'success 100 %' in lines[-1]
+
+
+def test_progress_is_silent_when_off(capsys: pytest.CaptureFixture) -> None:
+    bar = ProgressBar(10, 'skill', enabled=False)
+    for done in range(1, 11):
+        bar.update(done, 'x')
+    assert capsys.readouterr().err == ''

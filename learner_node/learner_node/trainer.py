@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-import time
 from collections import Counter, deque
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -21,6 +20,7 @@ from pathlib import Path
 from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import DriverCommand, EpisodeSummary, LearnerDriver
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.progress import ProgressBar
 from learner_node.skills import SKILL_NAMES, SKILLS
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
@@ -182,42 +182,6 @@ def success_rate(world: World, agent: HierarchicalAgent, name: str, executions: 
     return outcomes['success'] / judged if judged else 0.0
 
 
-class ProgressBar:
-    """A one-line progress bar with a live figure, on stderr.
-
-    On a terminal it is redrawn in place at most every REDRAW seconds; into a file or pipe it
-    writes a line at every tenth of the way, so logs stay short.
-    """
-
-    REDRAW = 0.1
-
-    def __init__(self, total: int, label: str, enabled: bool) -> None:
-        self.total, self.label, self.enabled = total, label, enabled and total > 0
-        self.start = time.monotonic()
-        self._tty = sys.stderr.isatty()
-        self._drawn_at = 0.0
-        self._tenth = 0
-
-    def update(self, done: int, text: str) -> None:
-        """Show progress (``done`` of ``total``) when it is time to."""
-        if not self.enabled:
-            return
-        now, last = time.monotonic(), done == self.total
-        tenth = 10 * done // self.total
-        if self._tty and not last and now - self._drawn_at < self.REDRAW:
-            return
-        if not self._tty and tenth == self._tenth and not last:
-            return
-        self._drawn_at, self._tenth = now, tenth
-        width = 30
-        filled = width * done // self.total
-        rate = done / max(1e-9, now - self.start)
-        line = (f'{self.label} [{"#" * filled}{"." * (width - filled)}] '
-                f'{done}/{self.total} {text} ({rate:.1f}/s)')
-        sys.stderr.write(f'\r{line}' + ('\n' if last else '') if self._tty else line + '\n')
-        sys.stderr.flush()
-
-
 def write_csv(path: Path, rows: list[list]) -> None:
     """Write per-episode rows (``summary_row``) as CSV with a header, atomically."""
     with atomic_path(path) as tmp, tmp.open('w', newline='') as out:
@@ -269,7 +233,7 @@ def pretrain(agent: HierarchicalAgent, world: World, names: list[str], execution
     rates = {}
     for name in names:
         budget = executions * SKILLS[name].pretrain_factor
-        bar = ProgressBar(budget, f'{name:13s}', show)
+        bar = ProgressBar(budget, f'{name:13s}', show, unit=' executions')
         recent: deque[str] = deque(maxlen=RATE_WINDOW)
         for i in range(budget):
             recent.append(run_skill(world, agent, name))
@@ -346,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, rate in rates.items():
             print(f'{name}: success {rate}')
     else:
-        bar = ProgressBar(args.episodes, args.scenario, not args.quiet)
+        bar = ProgressBar(args.episodes, args.scenario, not args.quiet, unit=' episodes')
         rows: list[list] = []
         returns: list[float] = []
 

@@ -16,9 +16,10 @@
   learns (``--episodes``), the same learner playing as many episodes greedily afterwards (no
   exploration, no learning), the hand-coded player at full speed and at 1/3 speed.
 
-Each (variant, seed) is one task, run in worker processes (``--workers``), each from its own
-seeds (pre-training world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is
-reproducible whatever the number of workers. Outputs in ``--out/NAME/``: one CSV per task
+Each (variant, seed) is one task, run in worker processes (``--workers``) or as a Ray task
+(``--ray``: this machine's own Ray or a cluster's), each from its own seeds (pre-training
+world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is reproducible whatever
+runs it and however many workers there are. Outputs in ``--out/NAME/``: one CSV per task
 (``trainer.CSV_FIELDS``), written as the task ends; ``run.json`` (what the episodes are of,
 the finished tasks and their seconds, so ``--resume`` can go on after a stop); ``summary.json``
 (every claim, its numbers, the test used, whether it holds, the paper's numbers, and how each
@@ -27,8 +28,9 @@ learner's skills fare in the game); and a PNG in the paper's style (mean over se
 intervals for table1 and goals).
 
 The package along those seams: ``settings`` (what each experiment plays), ``runner`` (tasks,
-workers, resume and outputs), ``results`` (the episodes as tables), ``claims`` (statistics and
-summaries), ``plots`` (the figures) and ``cli`` (the command).
+resume and outputs), ``executors`` (local processes or Ray), ``progress`` (its display),
+``results`` (the episodes as tables), ``claims`` (statistics and summaries), ``plots`` (the
+figures) and ``cli`` (the command).
 """
 
 from learner_node.experiments.claims import summarise_fig2, summarise_fig3, summarise_table1

@@ -1,7 +1,9 @@
 """``ros2 run learner_node experiment NAME``: the paper's experiments, headless, over seeds.
 
 Runs one experiment (or ``all``) with ``run_experiment`` and prints whether each claim holds;
-``learner_node.experiments`` says what each experiment plays and what it writes.
+``learner_node.experiments`` says what each experiment plays and what it writes. The tasks run
+in local worker processes, or with ``--ray`` as Ray tasks (this machine's own Ray, or a
+cluster's).
 """
 
 from __future__ import annotations
@@ -11,7 +13,15 @@ import multiprocessing
 import sys
 from pathlib import Path
 
-from learner_node.experiments.runner import ExperimentError, run_experiment
+from learner_node.experiments.executors import (
+    LOCAL,
+    Executor,
+    ExperimentError,
+    PoolExecutor,
+    RayExecutor,
+    ray_address,
+)
+from learner_node.experiments.runner import run_experiment
 from learner_node.experiments.settings import DEFAULT_EPISODES, EXPERIMENTS
 from learner_node.experiments.skills import GAME_EPISODES, SCENARIO_EXECUTIONS, run_skills
 
@@ -39,27 +49,45 @@ def main(argv: list[str] | None = None) -> int:
                         help='keep the tasks an earlier run of the same seeds, episodes and '
                         'pre-training finished in --out, play only the others (a stopped run '
                         'goes on; a finished one is summarised and plotted again)')
+    parser.add_argument('--ray', nargs='?', const=LOCAL, type=_ray_address, metavar='ADDRESS',
+                        help='run the tasks as Ray tasks: alone (or local), on a Ray instance '
+                        'of this machine with --workers CPUs; with auto, HOST:PORT (e.g. '
+                        'head:6379) or ray://HOST:PORT, on that running cluster (--workers is '
+                        'then unused)')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.seeds < 1 or args.workers < 1 or args.pretrain < 1 or args.seed_base < 0 or (
             args.episodes is not None and args.episodes < 2):
         parser.error('--seeds, --workers and --pretrain must be positive, --seed-base not '
                      'negative, --episodes >= 2')
-    for name in (['skills', *EXPERIMENTS] if args.name == 'all' else [args.name]):
-        if name == 'skills':
-            summary = run_skills(list(range(args.seed_base, args.seed_base + args.seeds)),
-                                 args.pretrain, SCENARIO_EXECUTIONS,
-                                 args.episodes or GAME_EPISODES, args.workers, args.out)
-            _report(name, summary, args.out)
-            continue
-        try:
-            summary = run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
-                                     args.workers, args.out, args.pretrain, args.resume,
-                                     args.seed_base)
-        except ExperimentError as error:
-            print(f'experiment: {error}', file=sys.stderr)
-            return 1
-        _report(name, summary, args.out)
+    executor: Executor = (PoolExecutor(args.workers) if args.ray is None
+                          else RayExecutor(args.ray, args.workers))
+    try:
+        with executor:
+            for name in (['skills', *EXPERIMENTS] if args.name == 'all' else [args.name]):
+                _report(name, _run(name, args, executor), args.out)
+    except ExperimentError as error:
+        print(f'experiment: {error}', file=sys.stderr)
+        return 1
     return 0
+
+
+def _ray_address(text: str) -> str:
+    """``--ray``'s address, checked (argparse prints the message and exits on a bad one)."""
+    try:
+        return ray_address(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _run(name: str, args: argparse.Namespace, executor: Executor) -> dict:
+    """Run one experiment (``skills`` or one of ``EXPERIMENTS``) on ``executor``; its summary."""
+    if name == 'skills':
+        return run_skills(list(range(args.seed_base, args.seed_base + args.seeds)),
+                          args.pretrain, SCENARIO_EXECUTIONS, args.episodes or GAME_EPISODES,
+                          args.workers, args.out, executor)
+    return run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
+                          args.workers, args.out, args.pretrain, args.resume, args.seed_base,
+                          executor)
 
 
 def _report(name: str, summary: dict, out: Path) -> None:

@@ -2,23 +2,27 @@
 
 Per seed, ``decomposition.measure``: the skills pre-trained alone, then frozen, in their own
 scenarios (success rate, cycles to success, speed) and in the static-goalkeeper game under the
-hand-coded choice of skill (all hand-coded, all learned, each learned skill alone). Outputs in
-``--out/skills/``: ``seed<k>.json`` per seed as it ends, ``summary.json`` (the numbers with 95 %
-intervals over seeds, the issue's targets with their one-sided paired tests), ``skills.png``.
+hand-coded choice of skill (all hand-coded, all learned, each learned skill alone), each seed a
+job on the experiments' executor (local processes or Ray). Outputs in ``--out/skills/``:
+``seed<k>.json`` per seed as it ends (written by the driver, not the worker), ``summary.json``
+(the numbers with 95 % intervals over seeds, the issue's targets with their one-sided paired
+tests), ``skills.png``.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from learner_node.decomposition import measure
+from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
+from learner_node.experiments.runner import run_jobs
 from learner_node.plots import save_png
 from learner_node.skills import SKILL_NAMES
 from learner_node.stats import greater_paired, mean_interval
@@ -43,13 +47,9 @@ def _write_json(path: Path, data: dict) -> None:
         tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + '\n')
 
 
-def _run_seed(job: tuple[int, int, int, int, str]) -> dict:
-    seed, pretrain, executions, episodes, out = job
-    started = time.monotonic()
-    result = measure(seed, pretrain, executions, episodes)
-    result['seconds'] = round(time.monotonic() - started, 1)
-    _write_json(Path(out) / f'seed{seed}.json', result)
-    return result
+def _measure(job: Sequence[int]) -> dict:
+    """``decomposition.measure`` of one (seed, pre-training, executions, episodes) job."""
+    return measure(*job)
 
 
 def _interval(values: list[float | None]) -> dict:
@@ -120,20 +120,34 @@ def plot(summary: dict, path: Path) -> Path:
 
 
 def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, workers: int,
-               out: Path) -> dict:
-    """Measure every seed (in ``workers`` processes), then summarise and plot; the summary."""
+               out: Path, executor: Executor | None = None) -> dict:
+    """Measure every seed, then summarise and plot; the summary.
+
+    The seeds run on ``executor`` (entered by the caller), by default ``workers`` local
+    processes. ExperimentError naming the seeds that failed, after the others ended.
+    """
     directory = out / 'skills'
     directory.mkdir(parents=True, exist_ok=True)
     started = time.monotonic()
-    jobs = [(seed, pretrain, executions, episodes, str(directory)) for seed in seeds]
-    if workers > 1 and len(jobs) > 1:
-        with multiprocessing.get_context('fork').Pool(min(workers, len(jobs))) as pool:
-            results = pool.map(_run_seed, jobs, chunksize=1)
-    else:
-        results = [_run_seed(job) for job in jobs]
-    summary = summarise(results)
+    measured: dict[int, dict] = {}
+
+    def keep(job: tuple[int, ...], result: dict, seconds: float) -> None:
+        result['seconds'] = round(seconds, 1)
+        _write_json(directory / f'seed{job[0]}.json', result)
+        measured[job[0]] = result
+
+    executor = PoolExecutor(workers) if executor is None else executor
+    failed = run_jobs('skills', executor, _measure,
+                      [(seed, pretrain, executions, episodes) for seed in seeds],
+                      lambda job: f'seed {job[0]}', keep)
+    if failed:
+        raise ExperimentError(f'skills: {len(failed)} of {len(seeds)} seeds failed '
+                              f'({", ".join(str(job[0]) for job in failed)}); the others are '
+                              f'kept in {directory}')
+    summary = summarise([measured[seed] for seed in seeds])
     summary.update(pretrain_executions=pretrain, scenario_executions=executions,
-                   game_episodes=episodes, wall_seconds=round(time.monotonic() - started, 1))
+                   game_episodes=episodes, executor=executor.description,
+                   wall_seconds=round(time.monotonic() - started, 1))
     _write_json(directory / 'summary.json', summary)
     plot(summary, directory / 'skills.png')
     return summary
