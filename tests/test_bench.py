@@ -42,3 +42,12 @@ def test_a_revision_is_checked_out_for_the_side_by_side_run(tmp_path) -> None:
     assert (tree / 'learner_node' / 'learner_node' / 'trainer.py').is_file()
     with pytest.raises(ValueError, match='--against no-such-revision: git archive failed'):
         trainer_bench.checkout('no-such-revision', tmp_path / 'x')
+
+
+def test_the_side_by_side_run_measures_both_trees(tmp_path, monkeypatch) -> None:
+    if subprocess.run(['git', '-C', str(ROOT), 'rev-parse', 'HEAD'],
+                      capture_output=True).returncode != 0:
+        pytest.skip('not a git checkout')
+    monkeypatch.setattr(trainer_bench, 'PRETRAIN', 3)
+    ours, theirs = trainer_bench.compare('HEAD', episodes=1, repeats=2)
+    assert len(ours) == len(theirs) == 2 and min(ours + theirs) > 0.0
