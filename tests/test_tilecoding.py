@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from learner_node import tilecoding
 from learner_node.tilecoding import Dimension, TileCoder
 
 
@@ -78,3 +79,24 @@ def test_bad_configurations_are_refused() -> None:
         TileCoder([])
     with pytest.raises(RuntimeError, match='track_collisions'):
         coder().collision_rate()
+
+
+def test_the_table_of_hashed_cells_is_the_hash(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A coder too large for a table hashes every state; both give the same tiles."""
+    dims = [Dimension('d', 0.0, 5.0, 10), Dimension('a', -math.pi, math.pi, 8, wrap=True),
+            Dimension('v', -1.0, 1.0, 4)]
+    looked_up = TileCoder(dims, tilings=8, size=4096, salt=2)
+    monkeypatch.setattr(tilecoding, 'TABLE_LIMIT', 0)
+    hashed = TileCoder(dims, tilings=8, size=4096, salt=2)
+    assert looked_up._table is not None and hashed._table is None
+    low, high = np.array([0.0, -math.pi, -1.0]), np.array([5.0, math.pi, 1.0])
+    tiles, wrap = np.array([10, 8, 4]), np.array([False, True, False])
+    offsets = (np.arange(8)[:, None] * (2 * np.arange(3) + 1)[None, :] / 8) % 1.0
+    for state in np.random.default_rng(4).uniform([-1, -4, -2], [6, 4, 2], (2000, 3)).tolist():
+        assert looked_up.tile_list(state) == hashed.tile_list(state)
+        # The coordinates as the vectorised coder computed them before the table.
+        raw = np.floor(((np.array(state) - low) * (tiles / (high - low)))[None, :] + offsets)
+        raw = raw.astype(np.int64)
+        expected = np.where(wrap, raw % tiles, np.minimum(np.maximum(raw, -1), tiles))
+        assert np.array_equal(looked_up.coordinates(state), expected)
+        assert np.array_equal(hashed.coordinates(state), expected)
