@@ -7,11 +7,14 @@ import time
 from collections.abc import Callable
 
 import pytest
+import rclpy
 from conftest import ROS2, bridge_ports_args, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
+from rclpy.node import Node
 
 from soccer_bringup.processes import Child
+from worldmodel_node.node_support import run_node
 from worldmodel_node.topics import DIAGNOSTICS
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
@@ -93,3 +96,25 @@ def test_diagnostics_period_set_at_run_time_takes_effect(
     assert watcher.spin_until(lambda: len(arrivals) >= count + 12, 5.0), arrivals[-5:]
     fast = arrivals[-10:]
     assert (fast[-1] - fast[0]) / 9 < 0.4  # every 0.1 s now, not every 1 s
+
+
+def test_a_failure_while_shutting_down_is_a_clean_stop(ros_domain: int,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    """Ctrl-C can close the context under a subscription being taken: not an error."""
+    def spin(node: Node) -> None:
+        rclpy.shutdown()
+        raise RuntimeError('Unable to convert call argument 0 to Python object')
+
+    monkeypatch.setattr(rclpy, 'spin', spin)
+    assert run_node(lambda: Node('probe'), ['probe']) == 0
+
+
+def test_a_failure_while_running_is_raised(ros_domain: int,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    def spin(node: Node) -> None:
+        raise RuntimeError('a real failure')
+
+    monkeypatch.setattr(rclpy, 'spin', spin)
+    with pytest.raises(RuntimeError, match='a real failure'):
+        run_node(lambda: Node('probe'), ['probe'])
+    assert not rclpy.ok()

@@ -48,9 +48,10 @@ from worldmodel_node.topics import (
 )
 
 MODES = ('realtime', 'lockstep')
-CONNECT_SETTLE = 1.0
+CONNECT_SETTLE = 2.0
 """Seconds the world_model readers (a recorder among them) must stay matched before the
-first cycle goes to them."""
+first cycle goes to them. A margin, not a handshake: 1 s lost a recording's first 60 cycles
+once on a loaded machine after the trainer got faster (more cycles in the same gap)."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
 

@@ -142,8 +142,11 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         return USAGE_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except rclpy_implementation.RCLError:
-        if rclpy.ok():  # an RCL failure while running is real; during shutdown it is not
+    except (rclpy_implementation.RCLError, RuntimeError):
+        # A failure while running is real. During shutdown it is not: a Ctrl-C can close the
+        # context under a subscription being taken (rclpy raises RCLError, or pybind11's
+        # RuntimeError converting the half-destroyed message).
+        if rclpy.ok():
             raise
     finally:
         if node is not None:
