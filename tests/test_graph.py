@@ -49,9 +49,10 @@ def test_world_model_and_command_cross_between_processes(
     count = len(listener.models)
     assert listener.spin_until(lambda: len(listener.models) >= count + 10, 5.0)
     later = listener.models[-1]
-    # 1 rad/s on the spot: 0.1 rad per cycle (the heading's noise is 1.5 degrees).
+    # 1 rad/s on the spot: 0.1 rad per cycle. Each heading has 1.5 degrees of noise, so the
+    # difference of two has 0.037 rad: 0.15 rad is 4 sigma (0.1 failed once, 0.898 for 1.0).
     turned = math.remainder(later.theta - turning.theta, math.tau)
-    assert turned == pytest.approx(0.1 * (later.cycle - turning.cycle), abs=0.1)
+    assert turned == pytest.approx(0.1 * (later.cycle - turning.cycle), abs=0.15)
     assert math.hypot(later.x - turning.x, later.y - turning.y) < 0.2
     # Commands stop, so does the robot (command_timeout, 0.3 s of simulated time).
     pub.stop()
