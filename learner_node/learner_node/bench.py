@@ -35,19 +35,18 @@ PRETRAIN = 200
 PACKAGES = ('sim_node', 'worldmodel_node', 'learner_node')
 """The packages of a tree whose code the trainer runs (each a directory at the tree's root)."""
 _MEASURE = """
-import sys, time
+import sys
+from learner_node.bench import rate
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
-from learner_node.trainer import HeadlessGame, pretrain
+from learner_node.trainer import pretrain
 from sim_node.world import World
 agent, world = HierarchicalAgent(seed=0), World(seed=0)
 pretrain(agent, world, list(SKILL_NAMES), int(sys.argv[1]), show=False)
-game = HeadlessGame(world, agent, 'goalkeeper')
-steps, start = agent.total_steps, time.perf_counter()
-game.play(int(sys.argv[2]))
-print((agent.total_steps - steps) / (time.perf_counter() - start))
+print(rate(agent, world, int(sys.argv[2])))
 """
-"""One measurement in a process of its own, through the API both trees share (rate()'s)."""
+"""One measurement in a process of its own, through the API both trees share (this module's
+``rate``, which the tree measured has too)."""
 
 
 def rate(agent: HierarchicalAgent, world: World, episodes: int) -> float:

@@ -104,10 +104,18 @@ class LinearLearner:
         """Every action's value of a state's active tiles (summed tile after tile)."""
         return self._by_tile[tiles].sum(axis=0).tolist()
 
-    def _value(self, tiles: list[int], action: int) -> float:
-        """One action's value of a state's active tiles (summed pairwise, as numpy sums)."""
+    def _keys(self, tiles: list[int], action: int) -> list[int]:
+        """Where one action's weights of a state's active tiles lie in ``_w``."""
         n = self.n_actions
-        return pairwise_sum(list(map(self._w.__getitem__, [t * n + action for t in tiles])))
+        return [t * n + action for t in tiles]
+
+    def _sum(self, keys: list[int]) -> float:
+        """The weights at ``keys``, summed pairwise (as numpy sums a 1-D array)."""
+        return pairwise_sum(list(map(self._w.__getitem__, keys)))
+
+    def _value(self, tiles: list[int], action: int) -> float:
+        """One action's value of a state's active tiles."""
+        return self._sum(self._keys(tiles, action))
 
     def values(self, tiles: Sequence[int]) -> np.ndarray:
         """Action values of a state given its active tiles."""
@@ -157,10 +165,9 @@ class LinearLearner:
         """R - Q(S, A), with the traces of (S, A) set to 1."""
         if self._tiles is None:
             raise RuntimeError('step() before begin()')
-        n, a = self.n_actions, self._action
-        keys = [t * n + a for t in self._tiles]
+        keys = self._keys(self._tiles, self._action)
         self.traces.replace(keys)
-        return reward - pairwise_sum(list(map(self._w.__getitem__, keys)))
+        return reward - self._sum(keys)
 
 
 def pairwise_sum(values: list[float]) -> float:
