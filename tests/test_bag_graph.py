@@ -32,7 +32,13 @@ from soccer_bringup.processes import Child
 from soccer_bringup.render_bag import main as render_bag
 from soccer_interfaces.msg import Command, WorldModel
 from soccer_rosbag2.reader import BagReader
-from worldmodel_node.topics import CLOCK_QOS, COMMAND, STREAM_QOS, WORLD_MODEL
+from worldmodel_node.topics import (
+    CLOCK_QOS,
+    COMMAND,
+    STREAM_PUBLISHER_QOS,
+    STREAM_QOS,
+    WORLD_MODEL,
+)
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(240)]
 SAMPLE = ROOT / 'bags' / 'sample'
@@ -61,6 +67,30 @@ def test_play_republishes_every_message_with_its_timing(
     stamps = [c.clock.sec + c.clock.nanosec * 1e-9 for c in clock]
     assert len(stamps) >= 20 and stamps == sorted(stamps)
     assert stamps[0] >= 1_700_000_000.0 and stamps[-1] <= 1_700_000_002.0
+
+
+def test_a_recorder_that_learns_of_a_publisher_late_still_gets_all_it_sent(
+        spawn: Callable[..., Child], watcher: Watcher, tmp_path: Path) -> None:
+    """The graph's publishers keep what their readers have not acknowledged.
+
+    The recorder's reader is known here before the publisher exists, so the publisher sends to
+    it at once, long before the recorder knows of the publisher (which a loaded machine
+    stretches to seconds). With the subscribers' depth of 10 it got only the last 10.
+    """
+    node = watcher.node
+    node.create_subscription(WorldModel, WORLD_MODEL, lambda _: None, STREAM_QOS)  # its type
+    bag = tmp_path / 'late'
+    recorder = spawn('recorder', ROS2, 'bag', 'record', '-o', str(bag), WORLD_MODEL)
+    assert watcher.spin_until(lambda: node.count_subscribers('/' + WORLD_MODEL) == 2, 60.0), \
+        recorder.output()
+    models = world_models(200)
+    publisher = node.create_publisher(WorldModel, WORLD_MODEL, STREAM_PUBLISHER_QOS)
+    for model in models:
+        publisher.publish(model)
+    assert publisher.get_subscription_count() == 2  # matched on this side already
+    watcher.spin_until(lambda: False, 3.0)
+    recorder.stop()
+    assert [deserialize_message(m.data, WorldModel) for m in BagReader(bag).messages()] == models
 
 
 def test_a_recorder_killed_mid_recording_leaves_a_readable_bag(

@@ -42,6 +42,7 @@ from worldmodel_node.topics import (
     EPISODES_QOS,
     LEARNER_EPISODES,
     LEARNER_STATUS,
+    STREAM_PUBLISHER_QOS,
     STREAM_QOS,
     WORLD_STATE,
 )
@@ -87,9 +88,10 @@ class LearnerNode(Node):
             self.get_logger().info(f'loaded {self._checkpoint} (episode {self.agent.episodes})')
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self.add_on_set_parameters_callback(self._check_parameters)
-        self._command = self.create_publisher(Command, COMMAND, COMMAND_QOS)
+        self._command = self.create_publisher(Command, COMMAND, STREAM_PUBLISHER_QOS)
         self._cmd_vel = self.create_publisher(Twist, CMD_VEL, COMMAND_QOS)
-        self._status = self.create_publisher(LearnerStatus, LEARNER_STATUS, STREAM_QOS)
+        self._status = self.create_publisher(LearnerStatus, LEARNER_STATUS,
+                                            STREAM_PUBLISHER_QOS)
         self._episodes = self.create_publisher(EpisodeSummary, LEARNER_EPISODES,
                                                EPISODES_QOS)
         self.create_subscription(WorldState, WORLD_STATE, self._on_state, STREAM_QOS)

@@ -29,7 +29,13 @@ from robot_bridge.protocol import REASONS, RobotCommand
 from soccer_interfaces.msg import Command, WorldModel
 from worldmodel_node.msgconv import world_model_to_msg
 from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
-from worldmodel_node.topics import COMMAND, COMMAND_QOS, DIAGNOSTICS, STREAM_QOS, WORLD_MODEL
+from worldmodel_node.topics import (
+    COMMAND,
+    COMMAND_QOS,
+    DIAGNOSTICS,
+    STREAM_PUBLISHER_QOS,
+    WORLD_MODEL,
+)
 
 STOP_PERIOD = 0.1
 """Seconds between stop commands while the command watchdog has fired."""
@@ -78,7 +84,7 @@ class RobotBridge(Node):
         self._last_command = time.monotonic()
         self._last_stop = 0.0
         self._stale_reported = False
-        self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+        self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_PUBLISHER_QOS)
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
         self.create_timer(WATCHDOG_PERIOD, self._watchdog)

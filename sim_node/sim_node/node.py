@@ -23,6 +23,7 @@ from dataclasses import replace
 
 from geometry_msgs.msg import Twist
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -43,15 +44,14 @@ from worldmodel_node.topics import (
     CMD_VEL,
     COMMAND,
     COMMAND_QOS,
-    STREAM_QOS,
+    STREAM_PUBLISHER_QOS,
     WORLD_MODEL,
 )
 
 MODES = ('realtime', 'lockstep')
-CONNECT_SETTLE = 2.0
-"""Seconds the world_model readers (a recorder among them) must stay matched before the
-first cycle goes to them. A margin, not a handshake: 1 s lost a recording's first 60 cycles
-once on a loaded machine after the trainer got faster (more cycles in the same gap)."""
+ACK_TIMEOUT = 10.0
+"""Wall-clock seconds the first cycle sent to a recorder waits for every reader to have it
+before the graph goes on regardless (a reader that never answers must not stall it)."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
 
@@ -121,10 +121,13 @@ class SimNode(Node):
         self._listeners_at_publish = 0
         self._started = False
         """Realtime: whether the first cycle has gone out to its readers."""
-        self._connected_since: float | None = None
-        """Since when the readers have been matched without a break (monotonic seconds)."""
+        self._unacked_since: float | None = None
+        """Since when (monotonic s) the first cycle sent to the readers waits for all of them
+        to acknowledge it; None when not waiting."""
+        self._answered = False
+        """Lockstep: the current cycle's command came while its acknowledgement was awaited."""
 
-        self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
+        self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_PUBLISHER_QOS)
         self._clock_pub = self.create_publisher(Clock, CLOCK, CLOCK_QOS)
         self._command_sub = self.create_subscription(Command, COMMAND, self._on_command,
                                                      COMMAND_QOS)
@@ -212,7 +215,10 @@ class SimNode(Node):
         self._command = (*velocities, bool(msg.kick))
         self._command_time = self._world.time
         if self._mode == 'lockstep' and msg.cycle == self._world.cycle:
-            self._cycle()
+            if self._unacked_since is None:
+                self._cycle()
+            else:
+                self._answered = True
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         """The generic-tool mirror: linear.x and angular.z, no kick (realtime use)."""
@@ -245,19 +251,25 @@ class SimNode(Node):
         """Realtime: run a cycle. Lockstep: proceed with a stop when the answer is overdue."""
         if self._mode == 'realtime' and not self._started:
             # Hold the first cycle until its readers are there, then send it again for them.
-            if self._settled(self._pub.get_subscription_count() >= self._min_subscribers):
-                self._started = True
-                self._publish(self._world.observe())
+            if self._unacked_since is not None:
+                self._started = self._acknowledged()
+            elif self._readers_ready():
+                self._send_first()
+                self._started = self._unacked_since is None
         elif self._mode == 'realtime':
             if self._world.time - self._command_time > self._command_timeout:
                 self._command = (0.0, 0.0, False)
             self._cycle()
-        elif not self._settled(self._connected()):
+        elif not self._connected():
             # Nobody listens or answers yet (or any more): hold the cycle, do not step blindly.
             self._listeners_at_publish = 0
+            self._unacked_since = None
         elif self._listeners_at_publish == 0:
             # The graph has just connected: give it the cycle it missed.
-            self._publish(self._world.observe())
+            self._send_first()
+        elif self._unacked_since is not None:
+            if self._acknowledged() and self._answered:
+                self._cycle()
         elif time.monotonic() - self._waiting_since > self._lockstep_timeout:
             self.lockstep_timeouts += 1
             self.get_logger().warning(
@@ -267,31 +279,42 @@ class SimNode(Node):
             self._command = (0.0, 0.0, False)
             self._cycle()
 
-    def _settled(self, connected: bool) -> bool:
-        """Whether the readers have been matched for CONNECT_SETTLE seconds on end.
+    def _readers_ready(self) -> bool:
+        """world_model has its ``min_subscribers`` readers (the world-model node, a recorder)."""
+        return self._pub.get_subscription_count() >= self._min_subscribers
 
-        Only with a recorder among them (``min_subscribers`` of 2 or more), which must see
-        every cycle; the world-model node alone gets the missed cycle again at once.
+    def _send_first(self) -> None:
+        """Send the current cycle to new readers; with a recorder, hold on till all have it.
 
-        This side counts a subscription as matched once it knows of it, which can be before
-        the subscription's side knows of this publisher; what is published in between never
-        reaches it (a recorder missed the first 4 to 54 cycles of a fast lockstep graph on a
-        loaded machine; 0.5 s of settling still lost some at a load of 5 on 2 cores).
+        A recorder is among the readers when ``min_subscribers`` is 2 or more.
+
+        This side counts a reader once it knows of it, which can be before the reader knows of
+        this publisher. What is sent in between is dropped there, and a volatile reader that
+        then first hears a newer cycle starts from it: a recorder lost the first 16 to 60
+        cycles of a fast lockstep graph on a loaded machine, even after 2 s of settling.
+        Holding the graph until every reader has acknowledged this cycle (it is sent again on
+        the writer's heartbeat once the reader matches) leaves no such gap.
         """
-        now = time.monotonic()
-        if not connected:
-            self._connected_since = None
+        self._publish(self._world.observe())
+        if self._min_subscribers >= 2:
+            self._unacked_since = time.monotonic()
+
+    def _acknowledged(self) -> bool:
+        """Whether every reader now has the cycle ``_send_first`` sent (or ACK_TIMEOUT passed)."""
+        waited = time.monotonic() - self._unacked_since
+        if not self._pub.wait_for_all_acked(Duration()) and waited < ACK_TIMEOUT:
             return False
-        if self._min_subscribers < 2:  # the world-model node alone: its resend covers it
-            return True
-        if self._connected_since is None:
-            self._connected_since = now
-        return now - self._connected_since >= CONNECT_SETTLE
+        if waited >= ACK_TIMEOUT:
+            self.get_logger().warning(
+                f'the first cycle was not acknowledged by every world_model reader within '
+                f'{ACK_TIMEOUT:g} s; going on')
+        self._unacked_since = None
+        self._waiting_since = time.monotonic()
+        return True
 
     def _connected(self) -> bool:
         """Lockstep: world_model has its subscribers and someone publishes commands."""
-        return (self._pub.get_subscription_count() >= self._min_subscribers
-                and self._command_sub.get_publisher_count() > 0)
+        return self._readers_ready() and self._command_sub.get_publisher_count() > 0
 
     def _cycle(self) -> None:
         """One cycle: a new episode if the last one ended, else a step; then publish."""
@@ -314,6 +337,7 @@ class SimNode(Node):
         self._clock_pub.publish(Clock(clock=seconds_to_time(model.stamp)))
         self._waiting_since = time.monotonic()
         self._listeners_at_publish = int(self._connected())
+        self._answered = False
 
 
 def main(args: list[str] | None = None) -> int:

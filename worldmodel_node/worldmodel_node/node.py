@@ -31,7 +31,13 @@ from worldmodel_node.processing import (
     Rejected,
     WorldModelProcessor,
 )
-from worldmodel_node.topics import DIAGNOSTICS, STREAM_QOS, WORLD_MODEL, WORLD_STATE
+from worldmodel_node.topics import (
+    DIAGNOSTICS,
+    STREAM_PUBLISHER_QOS,
+    STREAM_QOS,
+    WORLD_MODEL,
+    WORLD_STATE,
+)
 
 STALE_POLL = 0.02
 """Seconds between checks for a silent input (bounds how late the stale state can be)."""
@@ -58,7 +64,7 @@ class WorldModelNode(Node):
         self.accepted = 0
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._on_parameters_set)
-        self._pub = self.create_publisher(WorldState, WORLD_STATE, STREAM_QOS)
+        self._pub = self.create_publisher(WorldState, WORLD_STATE, STREAM_PUBLISHER_QOS)
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
         self.create_timer(STALE_POLL, self._on_stale_check)

@@ -24,6 +24,17 @@ STREAM_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 # Commands: reliable; only the newest matters, but none may be silently dropped in lockstep.
 COMMAND_QOS = STREAM_QOS
+HISTORY_DEPTH = 1000
+"""Messages a stream's publisher keeps until its reliable readers have them (100 s at 10 Hz)."""
+# The streams as their publishers offer them: STREAM_QOS with a deep history. DDS discovery is
+# not symmetric: a publisher can match a reader (and send to it) before the reader knows of the
+# publisher. What is sent in between reaches the reader later, once it matches, from the
+# history: with a depth of 10 a recorder lost the first 16 to 60 cycles of a fast lockstep
+# graph on a loaded machine, keeping only the 10 before its match. Still volatile: a reader
+# that joins later gets nothing older than itself.
+STREAM_PUBLISHER_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 # /clock as simulators publish it: reliable publishers match best-effort and reliable
 # subscribers (rclpy's time source subscribes best-effort), and only the latest time counts.
 CLOCK_QOS = QoSProfile(
