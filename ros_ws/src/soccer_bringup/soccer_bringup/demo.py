@@ -34,6 +34,17 @@ from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 
 PRETRAIN_EXECUTIONS = 1000
 """Executions per skill of the headless pre-training (about 30 s for all seven here)."""
+RUNNING = 25
+"""Episodes the live line's running return and goal rate are taken over."""
+STRETCH = 50
+"""Episodes at the start and at the end of the run that the summary compares."""
+
+
+def stretch(episodes: list[EpisodeSummary]) -> tuple[float, float]:
+    """Mean return per episode and goals scored per minute of play over some episodes."""
+    minutes = sum(e.steps for e in episodes) * CYCLE_DT / 60.0
+    return (sum(e.episode_return for e in episodes) / max(1, len(episodes)),
+            sum(e.goals_for for e in episodes) / minutes if minutes else 0.0)
 
 
 def episode_line(summary: EpisodeSummary) -> str:
@@ -102,7 +113,9 @@ class _Run:
     def on_episode(self, message: EpisodeSummaryMsg) -> None:
         summary = summary_from_msg(message)
         self.episodes.append(summary)
-        print(episode_line(summary), file=self._out, flush=True)
+        mean, rate = stretch(self.episodes[-RUNNING:])
+        print(f'{episode_line(summary)}   last {min(RUNNING, len(self.episodes))}: return '
+              f'{mean:5.0f}, {rate:4.2f} goals/min', file=self._out, flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -171,14 +184,13 @@ def _report(episodes: list[EpisodeSummary], out: Path, bag: Path | None, checkpo
     goals = sum(e.goals_for for e in episodes)
     against = sum(e.goals_against for e in episodes)
     cycles = sum(e.steps for e in episodes)
-    half = max(1, len(episodes) // 2)
-    first = sum(e.episode_return for e in episodes[:half]) / half
-    last = sum(e.episode_return for e in episodes[-half:]) / half
+    n = min(STRETCH, max(1, len(episodes) // 3))
+    (first, first_rate), (last, last_rate) = stretch(episodes[:n]), stretch(episodes[-n:])
     print(f'demo: {len(episodes)} episodes (learner episodes {episodes[0].episode}-'
-          f'{episodes[-1].episode}), {goals} goals for, {against} against; mean return '
-          f'{first:.0f} in the first half, {last:.0f} in the second; '
-          f'{cycles / wall:.0f} cycles/s through the graph ({cycles * CYCLE_DT / wall:.0f}x '
-          'real time)')
+          f'{episodes[-1].episode}), {goals} goals for, {against} against; first {n}: mean '
+          f'return {first:.0f}, {first_rate:.2f} goals/min; last {n}: mean return {last:.0f}, '
+          f'{last_rate:.2f} goals/min; {cycles / wall:.0f} cycles/s through the graph '
+          f'({cycles * CYCLE_DT / wall:.0f}x real time)')
     print(f'demo: learning curve {curve}\n'
           f'demo: episodes       {csv_path}\n'
           f'demo: checkpoint     {checkpoint} (the next run carries on from it)\n'
