@@ -19,6 +19,7 @@ import pytest
 from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skills import APPROACH_DIMS_BEFORE
 from learner_node.trainer import play_episode
 from sim_node.world import World
 
@@ -100,7 +101,7 @@ def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
     monkeypatch.setattr(checkpoint, 'VERSION', 1)
     save(HierarchicalAgent(), path)
     monkeypatch.undo()
-    with pytest.raises(CheckpointError, match=r'version 1, this learner reads version 2 .*'
+    with pytest.raises(CheckpointError, match=r'version 1, this learner reads version 3 .*'
                                               'pre-train again'):
         load(HierarchicalAgent(), path)
 
@@ -234,3 +235,15 @@ def test_a_checkpoint_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
         os.umask(old)
     assert stat.S_IMODE(path.stat().st_mode) == 0o640
     assert stat.S_IMODE(previous_path(path).stat().st_mode) == 0o640
+
+
+def test_a_checkpoint_learned_over_other_features_is_refused(tmp_path: Path) -> None:
+    """Weights of the same shape over other tiles would load silently and act at random."""
+    path = tmp_path / 'before.npz'
+    save(HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_BEFORE),))),
+         path)
+    with pytest.raises(CheckpointError, match=r'approachBall was learned over the features '
+                                              r"\[\['ball_dist', 0.0, 6.0, 12, False\]"):
+        load(HierarchicalAgent(), path)
+    load(HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_BEFORE),))),
+         path)

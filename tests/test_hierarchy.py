@@ -5,9 +5,18 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+import pytest
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import FAILURE_REWARD, SKILL_NAMES, STEP_REWARD, SUCCESS_REWARD
+from learner_node.skills import (
+    APPROACH_DIMS,
+    APPROACH_DIMS_BEFORE,
+    FAILURE_REWARD,
+    SKILL_NAMES,
+    SKILLS,
+    STEP_REWARD,
+    SUCCESS_REWARD,
+)
 from learner_node.trainer import play_episode, run_skill
 from sim_node.world import World
 from worldmodel_node.features import Features
@@ -70,6 +79,8 @@ def test_only_applicable_skills_are_chosen() -> None:
 
 def test_random_selection_spreads_choices_and_still_learns_skills() -> None:
     agent, world = HierarchicalAgent(AgentConfig(random_selection=True), seed=4), World(seed=4)
+    for _ in range(100):  # the ball is reached, so the choices with it come up
+        run_skill(world, agent, 'approachBall')
     use = Counter()
     for _ in range(6):
         use += play_episode(world, agent, 'goalkeeper').skill_use
@@ -157,3 +168,17 @@ def test_episode_counters_add_up_to_the_agent_totals() -> None:
     assert owning == agent.owning_choices and sum(owning.values()) > 0 and ended > 0
     # Only the kicking skills kick; some episode had a kick.
     assert set(kicks) <= {'', 'shootGoal', 'shootAway'} and set(kicks) - {''}
+
+
+def test_a_configuration_replaces_a_skills_features_and_nothing_else() -> None:
+    """The ablation's variants change one skill's features; the rest stays as skills.py says."""
+    before = AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_BEFORE),))
+    agent = HierarchicalAgent(before)
+    assert agent.skills['approachBall'].skill.dims == APPROACH_DIMS_BEFORE
+    assert agent.skills['approachBall'].learner.coder.dims == APPROACH_DIMS_BEFORE
+    assert HierarchicalAgent().skills['approachBall'].skill.dims == APPROACH_DIMS
+    for name in SKILL_NAMES:
+        if name != 'approachBall':
+            assert agent.skills[name].skill is SKILLS[name]
+    with pytest.raises(ValueError, match='unknown skills: approach'):
+        AgentConfig(skill_dims=(('approach', APPROACH_DIMS),))

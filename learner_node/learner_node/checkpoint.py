@@ -25,9 +25,10 @@ import numpy as np
 
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.linear import LearningParams
+from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 2
+VERSION = 3
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over)."""
 
@@ -61,7 +62,8 @@ def _metadata(agent: HierarchicalAgent) -> dict:
         'format': FORMAT, 'version': VERSION,
         'skills': {name: {'actions': r.learner.n_actions, 'size': r.learner.coder.size,
                           'tilings': r.learner.coder.tilings, 'steps': r.steps,
-                          'refused': r.learner.refused_updates}
+                          'refused': r.learner.refused_updates,
+                          'features': _features(r.skill)}
                    for name, r in agent.skills.items()},
         'selector': {'actions': agent.selector.n_actions, 'size': agent.selector.coder.size,
                      'tilings': agent.selector.coder.tilings,
@@ -73,6 +75,11 @@ def _metadata(agent: HierarchicalAgent) -> dict:
                    'selection_params': asdict(c.selection_params),
                    **{key: getattr(c, key) for key in _CONFIG_KEYS}},
     }
+
+
+def _features(skill: Skill) -> list[list]:
+    """A skill's tile-coded features as JSON: [name, low, high, tiles, wrap] each."""
+    return [[d.name, d.low, d.high, d.tiles, d.wrap] for d in skill.dims]
 
 
 def save(agent: HierarchicalAgent, path: str | Path) -> Path:
@@ -203,6 +210,15 @@ def _check_config(path: Path, config: object) -> None:
             raise _fail(path, f'config.{key}', value, 'true or false')
 
 
+def _check_features(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
+    """Refuse weights learned over other features than the agent's skills have."""
+    for name, runner in agent.skills.items():
+        saved = meta['skills'][name].get('features')
+        if saved != _features(runner.skill):
+            raise CheckpointError(f'{path}: {name} was learned over the features {saved!r:.200}, '
+                                  f"this learner's are {_features(runner.skill)!r:.200}")
+
+
 def _check_counters(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
     """Refuse counters of the agent, its skills and its selector that are not sane integers."""
     for key in ('episodes', 'total_steps'):
@@ -234,6 +250,7 @@ def _check(path: Path, agent: HierarchicalAgent, meta: dict,
     """
     _check_weights(path, agent, arrays)
     _check_counters(path, agent, meta)
+    _check_features(path, agent, meta)
     _check_config(path, meta.get('config'))
     try:
         np.random.PCG64().state = meta['rng']

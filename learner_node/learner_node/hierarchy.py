@@ -95,7 +95,19 @@ class AgentConfig:
     bootstrap_timeouts: bool = True
     """Learn the selector's step cut by a time limit towards the value where it was cut
     (a truncation); False: drop it unlearned (the old design)."""
+    skill_dims: tuple[tuple[str, tuple[Dimension, ...]], ...] = ()
+    """(skill, features) pairs that replace those skills' features of skills.py (ablations)."""
     robot: RobotConfig = field(default_factory=RobotConfig)
+
+    def __post_init__(self) -> None:
+        unknown = sorted({name for name, _ in self.skill_dims} - set(SKILL_NAMES))
+        if unknown:
+            raise ValueError(f'skill_dims names unknown skills: {", ".join(unknown)}')
+
+    def skill(self, name: str) -> Skill:
+        """A skill's definition under this configuration (its features replaced if asked)."""
+        dims = dict(self.skill_dims).get(name)
+        return SKILLS[name] if dims is None else replace(SKILLS[name], dims=dims)
 
 
 class SkillRunner:
@@ -186,7 +198,7 @@ class HierarchicalAgent:
         self.config = config or AgentConfig()
         c = self.config
         self.rng = np.random.default_rng(seed)
-        self.skills = {name: SkillRunner(SKILLS[name], c.skill_params, self.rng, c.robot)
+        self.skills = {name: SkillRunner(c.skill(name), c.skill_params, self.rng, c.robot)
                        for name in SKILL_NAMES}
         coder = (TileCoder(SELECTOR_DIMS, c.selector_tilings, c.selector_table_size)
                  if c.selector_groups is None else

@@ -130,7 +130,8 @@ def execute_skill(world: World, agent: HierarchicalAgent, name: str,
     briefly unseen ball remembered. With ``handcoded`` the hand-coded skill acts and the
     learned skill's conditions judge it (no learning).
     """
-    skill, runner = SKILLS[name], agent.skills[name]
+    runner = agent.skills[name]
+    skill = runner.skill
     processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
 
     features = perceive(processor, reset(world, skill.scenario,
