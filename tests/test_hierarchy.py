@@ -10,7 +10,7 @@ import pytest
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import (
     APPROACH_DIMS,
-    APPROACH_DIMS_BEFORE,
+    APPROACH_DIMS_FITTED,
     FAILURE_REWARD,
     SKILL_NAMES,
     SKILLS,
@@ -171,11 +171,10 @@ def test_episode_counters_add_up_to_the_agent_totals() -> None:
 
 
 def test_a_configuration_replaces_a_skills_features_and_nothing_else() -> None:
-    """The ablation's variants change one skill's features; the rest stays as skills.py says."""
-    before = AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_BEFORE),))
-    agent = HierarchicalAgent(before)
-    assert agent.skills['approachBall'].skill.dims == APPROACH_DIMS_BEFORE
-    assert agent.skills['approachBall'].learner.coder.dims == APPROACH_DIMS_BEFORE
+    """An ablation's variant changes one skill's features; the rest stays as skills.py says."""
+    agent = HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_FITTED),)))
+    assert agent.skills['approachBall'].skill.dims == APPROACH_DIMS_FITTED
+    assert agent.skills['approachBall'].learner.coder.dims == APPROACH_DIMS_FITTED
     assert HierarchicalAgent().skills['approachBall'].skill.dims == APPROACH_DIMS
     for name in SKILL_NAMES:
         if name != 'approachBall':

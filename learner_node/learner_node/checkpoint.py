@@ -150,8 +150,8 @@ def _read(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
         raise CheckpointError(f'{path}: not a soccer learner checkpoint')
     if meta.get('version') != VERSION:
         raise CheckpointError(f'{path}: format version {meta.get("version")}, this learner '
-                              f'reads version {VERSION} (its skills are defined differently: '
-                              'pre-train again)')
+                              f'reads version {VERSION} (its skills are defined or recorded '
+                              'differently: pre-train again)')
     return meta, arrays
 
 

@@ -189,16 +189,14 @@ _DRIBBLE_OMEGA = Dimension('omega', -1.0, 1.0, 6)
 _AHEAD = Dimension('ball_angle', -PI / 2, PI / 2, 12)
 """The ball's bearing, fine ahead (15 degree tiles); beyond 90 degrees it falls in the end
 tiles, where the answer is the same: turn hard."""
-APPROACH_DIMS = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD, Dimension('v', 0.0, 1.0, 4))
-"""approachBall's features at the resolution its goal needs: arriving at the fingers no faster
-than HANDOVER_SPEED means braking at the right distance, so the distance is in 0.25 m tiles up to
-4 m (farther, one tile: drive), and the speed is tiled over what approachBall commands, 0 to
-1 m/s, in 0.25 m/s tiles. In its scenario (seeds 0 and 1, 2000 pre-training executions) this
-cut its cycles to the ball from 47 and (seed 0) to 39 and 35, its speed from 0.59 to 0.78 and
-0.75 m/s (hand-coded: 28 cycles, 0.85 m/s)."""
-APPROACH_DIMS_BEFORE = (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V)
-"""approachBall's features before (0.5 m distance tiles over the camera's whole range; speed
-tiled over +-1 m/s, so its forward speeds fell in two tiles): the ablation's variant."""
+APPROACH_DIMS = (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V)
+"""approachBall's features: the ball's distance in 0.5 m tiles over the camera's range, its
+bearing, the robot's speed."""
+APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
+                        Dimension('v', 0.0, 1.0, 4))
+"""Tried, not adopted (README, "approachBall brakes to the fingers"): distance in 0.25 m tiles
+up to 4 m, speed over the 0-1 m/s approachBall commands. Quicker in its scenario, worse in the
+game. The ablation's ``approach_features_fitted`` plays it."""
 
 SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
