@@ -135,7 +135,11 @@ class SimNode(Node):
             self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self.create_service(ResetEpisode, '~/reset', self._on_reset)
         self._timer = self.create_timer(self._period(), self._on_timer)
-        self._start_episode(EpisodeEnd.NONE)
+        # Not sent yet: the first cycle goes out once its readers are there (_send_first). Sent
+        # now it could reach the world-model node before this node hears the learner; the
+        # learner's answer was then lost, the resend refused as a duplicate, and the graph
+        # stalled until the timeouts (seen once in a lockstep = headless test under load).
+        self._reset_world(EpisodeEnd.NONE)
         self.get_logger().info(
             f'simulating {self._world.source}: scenario {self._scenario}, {kicker} kicker, '
             f'seed {seed}, {self._mode} mode')
@@ -327,10 +331,13 @@ class SimNode(Node):
         self._publish(self._world.step(v, omega, kick))
 
     def _start_episode(self, reason: EpisodeEnd) -> None:
+        self._reset_world(reason)
+        self._publish(self._world.observe())
+
+    def _reset_world(self, reason: EpisodeEnd) -> None:
         reset(self._world, self._scenario, reason)
         if self._episode_timeout > 0:
             self._world.episode_timeout = self._episode_timeout
-        self._publish(self._world.observe())
 
     def _publish(self, model: WorldModelData) -> None:
         self._pub.publish(world_model_to_msg(model, self._frame_id))
