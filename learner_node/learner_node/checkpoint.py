@@ -30,7 +30,8 @@ from learner_node.skills import Skill
 FORMAT = 'soccer-learner-checkpoint'
 VERSION = 3
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
-mean something else and cannot be carried over)."""
+mean something else and cannot be carried over). 3: each skill's features are recorded and
+checked on load (``AgentConfig.skill_dims`` can change them)."""
 
 
 _CONFIG_KEYS = ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',

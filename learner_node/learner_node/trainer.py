@@ -233,7 +233,7 @@ def pretrain(agent: HierarchicalAgent, world: World, names: list[str], execution
     """
     rates = {}
     for name in names:
-        budget = executions * SKILLS[name].pretrain_factor
+        budget = executions * agent.skills[name].skill.pretrain_factor
         bar = ProgressBar(budget, f'{name:13s}', show, unit=' executions')
         recent: deque[str] = deque(maxlen=RATE_WINDOW)
         for i in range(budget):

@@ -28,10 +28,12 @@ HISTORY_DEPTH = 1000
 """Messages a stream's publisher keeps until its reliable readers have them (100 s at 10 Hz)."""
 # The streams as their publishers offer them: STREAM_QOS with a deep history. DDS discovery is
 # not symmetric: a publisher can match a reader (and send to it) before the reader knows of the
-# publisher. What is sent in between reaches the reader later, once it matches, from the
-# history: with a depth of 10 a recorder lost the first 16 to 60 cycles of a fast lockstep
-# graph on a loaded machine, keeping only the 10 before its match. Still volatile: a reader
-# that joins later gets nothing older than itself.
+# publisher. What is sent in between reaches the reader from the history once it matches, as
+# long as it is still there and no newer message reached the reader first (hence sim_node's
+# hold on the first cycle); a reader that lags (a recorder under load) is covered the same way.
+# With a depth of 10, 200 messages sent before a recorder knew the publisher lost the first
+# ones (tests/test_bag_graph.py). Still volatile: a reader that joins later gets nothing older
+# than itself.
 STREAM_PUBLISHER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
