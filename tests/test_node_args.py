@@ -101,7 +101,7 @@ def test_diagnostics_period_set_at_run_time_takes_effect(
 def test_a_failure_while_shutting_down_is_a_clean_stop(ros_domain: int,
                                                        monkeypatch: pytest.MonkeyPatch) -> None:
     """Ctrl-C can close the context under a subscription being taken: not an error."""
-    def spin(node: Node) -> None:
+    def spin(node: Node, executor: object = None) -> None:
         rclpy.shutdown()
         raise RuntimeError('Unable to convert call argument 0 to Python object')
 
@@ -111,7 +111,7 @@ def test_a_failure_while_shutting_down_is_a_clean_stop(ros_domain: int,
 
 def test_a_failure_while_running_is_raised(ros_domain: int,
                                            monkeypatch: pytest.MonkeyPatch) -> None:
-    def spin(node: Node) -> None:
+    def spin(node: Node, executor: object = None) -> None:
         raise RuntimeError('a real failure')
 
     monkeypatch.setattr(rclpy, 'spin', spin)

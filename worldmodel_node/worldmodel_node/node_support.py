@@ -19,7 +19,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -134,9 +134,12 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         return USAGE_ERROR
     rclpy.init(args=args)
     node = None
+    # Made before the node, which says it is ready: a Ctrl-C inside an executor's construction
+    # leaves rclpy's half-built executor, whose __del__ prints tracebacks (seen once in CI).
+    executor = SingleThreadedExecutor()
     try:
         node = make_node()
-        rclpy.spin(node)
+        rclpy.spin(node, executor)
     except ParameterException as exc:
         print(f'{program}: {exc}', file=sys.stderr)
         return USAGE_ERROR
@@ -149,6 +152,7 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         if rclpy.ok():
             raise
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
