@@ -10,12 +10,13 @@ from robot_bridge.node import RobotBridge
 from sim_node.node import SimNode
 from soccer_bringup.graph import GraphOptions, config_file, describe
 from worldmodel_node import node_support
+from worldmodel_node.field_view import FieldViewNode
 from worldmodel_node.node import WorldModelNode
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(60)]
 
 NODES = {'sim_node': SimNode, 'worldmodel_node': WorldModelNode, 'learner_node': LearnerNode,
-         'robot_bridge': RobotBridge}
+         'robot_bridge': RobotBridge, 'field_view': FieldViewNode}
 
 
 @pytest.mark.parametrize('name', list(NODES))

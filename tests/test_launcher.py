@@ -16,9 +16,11 @@ import yaml
 from conftest import ROOT, ROS2, wait_until
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
 
 from soccer_bringup.graph import (
     RECORDED_TOPICS,
+    VIEW_TOPICS,
     GraphOptions,
     describe,
     format_value,
@@ -107,11 +109,18 @@ def test_the_launch_file_starts_the_launchers_graph(monkeypatch: pytest.MonkeyPa
 
 def test_the_graph_description() -> None:
     names = [s.name for s in describe(GraphOptions())]
-    assert names == ['learner_node', 'worldmodel_node', 'sim_node']
-    assert [s.name for s in describe(GraphOptions(source='external'))] == names[:2]
+    assert names == ['learner_node', 'worldmodel_node', 'field_view', 'sim_node']
+    assert [s.name for s in describe(GraphOptions(source='external'))] == names[:3]
+    assert [s.name for s in describe(GraphOptions(view=False, foxglove=True))] == [
+        'learner_node', 'worldmodel_node', 'foxglove_bridge', 'sim_node']
+    assert describe(GraphOptions())[-1].parameters['min_subscribers'] == 2
+    assert describe(GraphOptions(record='b'))[-1].parameters['min_subscribers'] == 3
+    assert describe(GraphOptions(view=False))[-1].parameters['min_subscribers'] == 1
     assert record_arguments(GraphOptions()) is None
-    assert record_arguments(GraphOptions(record='b'))[-len(RECORDED_TOPICS):] == list(
-        RECORDED_TOPICS)
+    topics = (*RECORDED_TOPICS, *VIEW_TOPICS)
+    assert record_arguments(GraphOptions(record='b'))[-len(topics):] == list(topics)
+    assert record_arguments(GraphOptions(record='b', view=False))[-len(RECORDED_TOPICS) - 1:] == [
+        'b', *RECORDED_TOPICS]
     sim = describe(GraphOptions(mode='lockstep', seed=7))[-1]
     assert sim.after_graph and sim.parameters['mode'] == 'lockstep'
     assert sim.command('ros2')[:7] == ['ros2', 'run', 'sim_node', 'sim_node', '--ros-args',
@@ -168,7 +177,7 @@ def _running_launcher(spawn: Callable[..., Child]) -> tuple[Child, dict[str, int
 @pytest.mark.timeout(120)
 def test_a_dying_child_stops_the_graph_and_is_named(spawn: Callable[..., Child]) -> None:
     launcher, children = _running_launcher(spawn)
-    assert set(children) == {'learner_node', 'worldmodel_node', 'sim_node'}
+    assert set(children) == {'learner_node', 'worldmodel_node', 'field_view', 'sim_node'}
     os.kill(children['worldmodel_node'], signal.SIGKILL)
     assert wait_until(lambda: launcher.poll() is not None, 30.0), launcher.output()[-2000:]
     assert launcher.poll() == 1
@@ -194,14 +203,27 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
     assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
     counts = {t['topic_metadata']['name']: t['message_count']
               for t in info['topics_with_message_count']}
-    assert set(counts) == {'/' + t for t in RECORDED_TOPICS}
+    assert set(counts) == {'/' + t.lstrip('/') for t in (*RECORDED_TOPICS, *VIEW_TOPICS)}
     assert sum(counts.values()) == info['message_count']
-    cycles: dict[str, list[int]] = {topic: [] for topic in counts}
+    cycles: dict[str, list[int]] = {'/' + topic: [] for topic in RECORDED_TOPICS}
+    scene: dict[str, list] = {'/' + t.lstrip('/'): [] for t in VIEW_TOPICS}
+    typestore = get_typestore(Stores.ROS2_JAZZY)
     with Reader(bag) as reader:  # the independent reader
         assert reader.message_count == info['message_count']
         for connection, _, raw in reader.messages():
+            if connection.topic in scene:  # decoded by rosbags' own Jazzy types
+                scene[connection.topic].append(
+                    typestore.deserialize_cdr(raw, connection.msgtype))
+                continue
             msg = deserialize_message(raw, import_type(connection.msgtype))
             cycles[connection.topic].append(msg.cycle if hasattr(msg, 'cycle') else msg.episode)
+    # The scene: one marker array, odometry and transform per world model drawn (at most
+    # LOCKSTEP_VIEW_RATE a second in lockstep).
+    drawn = len(scene['/field_markers'])
+    assert drawn >= 10 and len(scene['/odom']) == len(scene['/tf']) == drawn
+    assert {m.header.frame_id for m in scene['/field_markers'][-1].markers} == {'field'}
+    assert scene['/tf'][-1].transforms[0].child_frame_id == 'base_link'
+    assert scene['/tf_static'][0].transforms[0].child_frame_id == 'kicker'
     # Nothing lost: the world models run 1, 2, 3, ... and every one was answered (a cycle
     # sim_node sends again, when its readers reconnect on a loaded machine, is recorded twice).
     models = [c for i, c in enumerate(cycles['/world_model'])
@@ -214,6 +236,6 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
 @pytest.mark.timeout(120)
 def test_no_child_outlives_a_killed_launcher(spawn: Callable[..., Child]) -> None:
     launcher, children = _running_launcher(spawn)
-    assert len(children) == 3
+    assert len(children) == 4
     os.kill(launcher.process.pid, signal.SIGKILL)  # not its group: the launcher alone
     assert wait_until(lambda: not any(_alive(pid) for pid in children.values()), 15.0)

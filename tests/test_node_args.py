@@ -22,7 +22,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 NODES = {('sim_node', 'sim_node'): ('min_subscribers', '0'),
          ('worldmodel_node', 'worldmodel_node'): ('stale_timeout', 'notafloat'),
          ('learner_node', 'learner_node'): ('seed', 'notanint'),
-         ('robot_bridge', 'robot_bridge'): ('robot_port', '70000')}
+         ('robot_bridge', 'robot_bridge'): ('robot_port', '70000'),
+         ('worldmodel_node', 'field_view'): ('ball_memory', 'notafloat')}
 
 
 def run(env: dict[str, str], package: str, executable: str,
@@ -57,7 +58,7 @@ def test_unknown_arguments_and_bad_parameters_are_one_line_errors(
 
 
 READY = {'sim_node': 'simulating', 'worldmodel_node': 'following source',
-         'learner_node': 'learning:', 'robot_bridge': 'bridging'}
+         'learner_node': 'learning:', 'robot_bridge': 'bridging', 'field_view': 'drawing'}
 
 
 @pytest.mark.parametrize(('package', 'executable', 'times'),
@@ -68,7 +69,7 @@ def test_ctrl_c_ends_every_node_cleanly(package: str, executable: str, times: in
     for attempt in range(times):
         ports = ['--ros-args', *bridge_ports_args()] if package == 'robot_bridge' else []
         node = spawn(f'{executable}{attempt}', ROS2, 'run', package, executable, *ports)
-        assert wait_until(lambda node=node: READY[package] in node.output(), 30.0), (
+        assert wait_until(lambda node=node: READY.get(executable, READY[package]) in node.output(), 30.0), (
             node.output())
         time.sleep(0.1 * attempt)  # a different moment of the spin each time
         assert node.stop() == 0, node.output()

@@ -36,8 +36,8 @@ STAMPS = VENV / '.soccer-setup'
 LOCK = ROOT / 'requirements.lock'
 REQUIREMENTS_IN = ROOT / 'requirements.in'
 WORKSPACE = ROOT / 'ros_ws'
-# Where colcon finds the project's packages (soccer_interfaces, soccer_bringup, soccer_ros2cli
-# and soccer_rosbag2 live in the workspace, the node packages at the repository root).
+# Where colcon finds the project's packages (soccer_interfaces, tf2_msgs, soccer_bringup,
+# soccer_ros2cli and soccer_rosbag2 live in the workspace, the node packages at the root).
 PACKAGE_PATHS = [
     WORKSPACE / 'src',
     ROOT / 'sim_node',
@@ -53,7 +53,8 @@ BUILD_INPUT_PATTERNS = [
 ]
 IMPORT_CHECK = (
     'import rclpy, rclpy.serialization, std_msgs.msg, geometry_msgs.msg, diagnostic_msgs.msg, '
-    'rosgraph_msgs.msg, soccer_interfaces.msg, soccer_interfaces.srv, '
+    'rosgraph_msgs.msg, visualization_msgs.msg, nav_msgs.msg, tf2_msgs.msg, '
+    'soccer_interfaces.msg, soccer_interfaces.srv, '
     'sim_node, worldmodel_node, learner_node, robot_bridge, soccer_bringup, soccer_ros2cli, '
     'soccer_rosbag2, numpy, pymunk, mcap, yaml'
 )

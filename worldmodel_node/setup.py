@@ -16,11 +16,13 @@ setup(
     zip_safe=False,
     maintainer='Soccer agent developers',
     maintainer_email='soccer-agent@example.com',
-    description='World model: dataclass, validation, tracking, features, world-model node.',
+    description='World model: dataclass, validation, tracking, features, world-model node, '
+                'field view.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'worldmodel_node = worldmodel_node.node:main',
+            'field_view = worldmodel_node.field_view:main',
         ],
     },
 )

@@ -1,7 +1,7 @@
 """Topic names and QoS profiles of the graph, said once for every node and tool.
 
-Topics are relative, so namespaces and remapping work; only ``/clock`` and ``/diagnostics``
-are absolute.
+Topics are relative, so namespaces and remapping work; only ``/clock``, ``/diagnostics``,
+``/tf`` and ``/tf_static`` are absolute, as every ROS tool expects them.
 """
 
 from __future__ import annotations
@@ -14,7 +14,11 @@ COMMAND = 'command'
 CMD_VEL = 'cmd_vel'
 LEARNER_STATUS = 'learner_status'
 LEARNER_EPISODES = 'learner_episodes'
+FIELD_MARKERS = 'field_markers'
+ODOM = 'odom'
 CLOCK = '/clock'
+TF = '/tf'
+TF_STATIC = '/tf_static'
 DIAGNOSTICS = '/diagnostics'
 
 # 10 Hz streams: reliable, so lockstep runs and recordings lose nothing, with a short queue so

@@ -94,6 +94,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--bags', type=Path, default=Path('bags'),
                         help='directory the recording goes into (default bags)')
     parser.add_argument('--no-record', action='store_true', help='do not record a bag')
+    parser.add_argument('--foxglove', action='store_true',
+                        help='serve the game to Foxglove on ws://127.0.0.1:8765 while it runs')
     parser.add_argument('--pretrain', type=int, default=PRETRAIN_EXECUTIONS, metavar='N',
                         help=f'pre-training executions per skill (default {PRETRAIN_EXECUTIONS})')
     parser.add_argument('--episode-timeout', type=float, default=20.0,
@@ -133,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     options = GraphOptions(mode='lockstep', scenario='goalkeeper', seed=args.seed,
                            checkpoint=str(checkpoint), checkpoint_every=10,
                            episode_timeout=args.episode_timeout,
-                           record=str(bag) if bag else '')
+                           record=str(bag) if bag else '', foxglove=args.foxglove)
     args.out.mkdir(parents=True, exist_ok=True)
     log_path = args.out / 'graph.log'
     print(f'demo: the graph learns against the static goalkeeper in lockstep for '

@@ -25,6 +25,10 @@ MODES = ('realtime', 'lockstep')
 RECORDED_TOPICS = ('world_model', 'world_state', 'command', 'learner_status',
                    'learner_episodes')
 """What a recording of the graph holds: everything needed to replay or plot a run."""
+LOCKSTEP_VIEW_RATE = 25.0
+"""World models field_view draws per wall-clock second in lockstep (it draws all in realtime)."""
+VIEW_TOPICS = ('field_markers', 'odom', '/tf', '/tf_static')
+"""What field_view draws; recorded too when the view runs, so a bag shows the scene."""
 
 Value = bool | int | float | str
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -54,6 +58,10 @@ class GraphOptions:
     learn_selection: bool = _option(True, 'learn the skill selection (true/false)')
     episode_timeout: float = _option(0.0, "simulated seconds per episode; 0: the scenario's")
     record: str = _option('', 'record the graph into this bag directory; empty: no recording')
+    view: bool = _option(True, 'draw the game for Foxglove and RViz: field_markers, odom, /tf '
+                         '(field_view; true/false)')
+    foxglove: bool = _option(False, 'serve the graph to Foxglove on ws://127.0.0.1:8765 '
+                             '(foxglove_bridge; true/false)')
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():
@@ -160,6 +168,12 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
         # In lockstep the simulator may pause (a slow learner, a checkpoint save): not stale.
         'stale_timeout': 5.0 if lockstep else 0.3,
     }))
+    if options.view:
+        # Lockstep runs at hundreds of cycles a second: a viewer needs no more than this.
+        nodes.append(NodeSpec('worldmodel_node', 'field_view', 'field_view', {
+            'max_rate': LOCKSTEP_VIEW_RATE if lockstep else 0.0}))
+    if options.foxglove:
+        nodes.append(NodeSpec(PACKAGE, 'foxglove_bridge', 'foxglove_bridge'))
     if options.source == 'sim':
         nodes.append(NodeSpec('sim_node', 'sim_node', 'sim_node', {
             'scenario': options.scenario,
@@ -167,12 +181,22 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
             'mode': options.mode,
             'seed': options.seed,
             'episode_timeout': options.episode_timeout,
-            # A recorder must have matched before the first cycle, like the world-model node,
-            # or it would miss the first cycles.
-            'min_subscribers': 1 + int(bool(options.record)),
+            # A recorder and the view must have matched before the first cycle, like the
+            # world-model node, or they would miss the first cycles.
+            'min_subscribers': world_model_readers(options),
             **({'lockstep_timeout': 5.0} if lockstep else {}),
         }, after_graph=True))
     return nodes
+
+
+def world_model_readers(options: GraphOptions) -> int:
+    """How many of the graph's nodes read world_model: the world-model node, view, recorder."""
+    return 1 + int(options.view) + int(bool(options.record))
+
+
+def recorded_topics(options: GraphOptions) -> tuple[str, ...]:
+    """The topics a recording of this graph holds."""
+    return RECORDED_TOPICS + (VIEW_TOPICS if options.view else ())
 
 
 def record_arguments(options: GraphOptions) -> list[str] | None:
@@ -180,4 +204,4 @@ def record_arguments(options: GraphOptions) -> list[str] | None:
     if not options.record:
         return None
     return ['bag', 'record', '-s', 'mcap', '--storage-preset-profile', 'zstd_fast',
-            '-o', options.record, *RECORDED_TOPICS]
+            '-o', options.record, *recorded_topics(options)]

@@ -19,10 +19,19 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from soccer_bringup.graph import CHOICES, GraphOptions, describe, parse_value, record_arguments
+from soccer_bringup.graph import (
+    CHOICES,
+    VIEW_TOPICS,
+    GraphOptions,
+    describe,
+    parse_value,
+    record_arguments,
+    world_model_readers,
+)
 from soccer_bringup.processes import Child, stop_all
 from soccer_ros2cli.api.ament import apply_graph_defaults
 from soccer_ros2cli.api.graph import CliNode, cli_node
+from worldmodel_node.topics import TF_STATIC
 
 CONNECT_TIMEOUT = 30.0
 """Seconds to wait for the learner and the world-model node to find each other."""
@@ -71,30 +80,36 @@ class Launcher:
             self._start(spec.name, spec.command(self.ros2))
         if graph is None:
             with cli_node() as own:
-                self._wait_connected(own, record is not None)
+                self._wait_connected(own)
         else:
-            self._wait_connected(graph, record is not None)
+            self._wait_connected(graph)
         if self.failed() is not None:
             return
         for spec in specs:
             if spec.after_graph:
                 self._start(spec.name, spec.command(self.ros2))
 
-    def _wait_connected(self, graph: CliNode, recording: bool) -> None:
-        """Wait until the learner and world-model node (and the recorder) are on the graph.
+    def _wait_connected(self, graph: CliNode) -> None:
+        """Wait until the learner and world-model node (and view and recorder) are on the graph.
 
         world_state has its publisher and its subscribers, world_model its subscribers and
-        command its publisher, so that the simulator's first cycle reaches everyone.
+        command its publisher (the view's topics their recorder), so that the simulator's first
+        cycle reaches everyone.
         """
-        readers = 1 + int(recording)
+        recording = self.options.record != ''
+        readers = world_model_readers(self.options)
+        # the view's streams, which the recorder must have matched too (/tf_static is latched)
+        drawn = ['/' + t.lstrip('/') for t in VIEW_TOPICS if t != TF_STATIC] if (
+            recording and self.options.view) else []
         node = graph.node
 
         def connected() -> bool:
             return self.failed() is not None or (
                 node.count_publishers('/world_state') >= 1
-                and node.count_subscribers('/world_state') >= readers
+                and node.count_subscribers('/world_state') >= 1 + int(recording)
                 and node.count_subscribers('/world_model') >= readers
-                and node.count_publishers('/command') >= 1)
+                and node.count_publishers('/command') >= 1
+                and all(node.count_subscribers(topic) >= 1 for topic in drawn))
 
         if not graph.wait_for(connected, CONNECT_TIMEOUT):
             raise RuntimeError(f'the graph did not connect within {CONNECT_TIMEOUT:.0f} s')
@@ -125,11 +140,14 @@ class Launcher:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='ros2 run soccer_bringup soccer',
-        description='Start sim_node, worldmodel_node and learner_node (and a bag recorder).')
+        description='Start sim_node, worldmodel_node, learner_node and field_view (and a bag '
+                    'recorder, a Foxglove bridge).')
     for f in dataclasses.fields(GraphOptions):
+        # A switch alone (--foxglove) means true, as --foxglove true does.
+        switch = {'nargs': '?', 'const': True} if f.type == 'bool' else {}
         parser.add_argument('--' + f.name.replace('_', '-'), dest=f.name, default=f.default,
                             metavar=f.type.upper(), type=_converter(f.name, f.type),
-                            choices=CHOICES.get(f.name),
+                            choices=CHOICES.get(f.name), **switch,
                             help=f"{f.metadata['help']} (default: {f.default!r})")
     return parser
 
