@@ -2,26 +2,33 @@
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import replace
 from itertools import pairwise
+from pathlib import Path
 
 import pytest
 import rclpy
 from conftest import ROS2, wait_until
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
+from learner_node.skills import SKILL_NAMES
 from sim_node.config import BallConfig, RobotConfig
+from soccer_bringup.graph import RECORDED_TOPICS, VIEW_TOPICS
+from soccer_bringup.marker_picture import MarkerPicture
 from soccer_bringup.processes import Child
-from soccer_interfaces.msg import WorldModel
+from soccer_interfaces.msg import EpisodeSummary, LearnerStatus, WorldModel
 from worldmodel_node.field import FieldConfig
-from worldmodel_node.field_view import TF_STATIC_QOS, FieldViewNode
+from worldmodel_node.field_view import TF_STATIC_QOS, FieldViewNode, markers
 from worldmodel_node.model import Opponent, OpponentRole
 from worldmodel_node.model import WorldModel as Model
 from worldmodel_node.msgconv import time_to_seconds, world_model_to_msg
@@ -270,3 +277,62 @@ def test_the_view_node_holds_ten_hertz_beside_the_simulator(
         assert {m.header.frame_id for m in listener.markers[-1].markers} == {FRAME}
     finally:
         listener.close()
+
+
+LAYOUT = Path(__file__).resolve().parent.parent / 'docs' / 'foxglove' / 'soccer_layout.json'
+TOPIC_TYPES = {'/field_markers': MarkerArray, '/odom': Odometry,
+               '/learner_status': LearnerStatus, '/learner_episodes': EpisodeSummary,
+               '/diagnostics': DiagnosticArray}
+
+
+def _field_of(message_type: type, path: str) -> object:
+    """The value a Foxglove message path ('field.sub[2]') names in a default message."""
+    value = message_type()
+    for part in path.split('.'):
+        name, _, index = part.partition('[')
+        value = getattr(value, name)
+        if index:
+            assert hasattr(value, '__len__'), f'{path}: {name} is not an array'
+    return value
+
+
+def test_the_foxglove_layout_shows_topics_and_fields_the_graph_has() -> None:
+    layout = json.loads(LAYOUT.read_text())
+    panels = layout['configById']
+
+    def leaves(node: object) -> list[str]:
+        if isinstance(node, str):
+            return [node]
+        return leaves(node['first']) + leaves(node['second'])
+    assert sorted(leaves(layout['layout'])) == sorted(panels)
+    three_d = panels['3D!field']
+    assert three_d['followTf'] == FRAME and three_d['topics']['/field_markers']['visible']
+    paths = [p['value'] for key, panel in panels.items() if key.startswith(('Plot', 'State'))
+             for p in panel['paths']]
+    for path in paths:
+        topic, _, fields = path.partition('.')
+        _field_of(TOPIC_TYPES[topic], fields)
+    assert panels['DiagnosticSummary!diagnostics']['topicToRender'] == '/diagnostics'
+    # the Q-value plot's labels are the selector's options, in the learner's order
+    q = [p['label'] for p in panels['Plot!selector_q']['paths']]
+    assert q == list(SKILL_NAMES)
+    assert {'/' + t.lstrip('/') for t in (*RECORDED_TOPICS, *VIEW_TOPICS)} >= {
+        p.partition('.')[0] for p in paths}
+
+
+def test_a_bag_is_drawn_from_its_markers_as_a_3d_panel_keeps_them() -> None:
+    scene, header = Scene(), Header(frame_id=FRAME)
+    picture = MarkerPicture()
+    picture.apply(markers(*scene.draw(model(), (1.0, 1.5, False)), header))
+    assert ('opponents', 2) in picture.shown and ('ball', 0) in picture.shown
+    first = picture.frame()
+    picture.apply(markers(*scene.draw(model(opponents=[GOALKEEPER]), None), header))
+    assert ('opponents', 2) not in picture.shown and ('ball', 0) not in picture.shown
+    assert first.size == picture.size and first.tobytes() != picture.frame().tobytes()
+    picture.apply(markers([], [], header, clear=True))
+    assert picture.shown == {}
+    # the robot's body is drawn where the world model has it: blue at (1, 0.5)
+    picture.apply(markers(*scene.draw(model(), None), header))
+    x, y = picture.pixel(1.0, 0.5)
+    r, _, b = picture.frame().getpixel((round(x), round(y)))
+    assert b > 150 and r < 100

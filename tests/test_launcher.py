@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT, ROS2, wait_until
+from diagnostic_msgs.msg import DiagnosticArray
+from listeners import Listener
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -30,6 +32,7 @@ from soccer_bringup.graph import (
 from soccer_bringup.launcher import exit_reason
 from soccer_bringup.processes import Child
 from soccer_ros2cli.api.message import import_type
+from worldmodel_node.msgconv import time_to_seconds
 
 LAUNCH_FILE = ROOT / 'ros_ws' / 'src' / 'soccer_bringup' / 'launch' / 'soccer.launch.py'
 
@@ -113,9 +116,8 @@ def test_the_graph_description() -> None:
     assert [s.name for s in describe(GraphOptions(source='external'))] == names[:3]
     assert [s.name for s in describe(GraphOptions(view=False, foxglove=True))] == [
         'learner_node', 'worldmodel_node', 'foxglove_bridge', 'sim_node']
-    assert describe(GraphOptions())[-1].parameters['min_subscribers'] == 2
-    assert describe(GraphOptions(record='b'))[-1].parameters['min_subscribers'] == 3
-    assert describe(GraphOptions(view=False))[-1].parameters['min_subscribers'] == 1
+    assert describe(GraphOptions())[-1].parameters['min_subscribers'] == 1
+    assert describe(GraphOptions(record='b'))[-1].parameters['min_subscribers'] == 2
     assert record_arguments(GraphOptions()) is None
     topics = (*RECORDED_TOPICS, *VIEW_TOPICS)
     assert record_arguments(GraphOptions(record='b'))[-len(topics):] == list(topics)
@@ -239,3 +241,26 @@ def test_no_child_outlives_a_killed_launcher(spawn: Callable[..., Child]) -> Non
     assert len(children) == 4
     os.kill(launcher.process.pid, signal.SIGKILL)  # not its group: the launcher alone
     assert wait_until(lambda: not any(_alive(pid) for pid in children.values()), 15.0)
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_in_lockstep_every_node_stamps_with_the_simulated_time(
+        spawn: Callable[..., Child], listener: Listener) -> None:
+    diagnostics: list[DiagnosticArray] = []
+    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep',
+          '--episode-timeout', '5')
+
+    def named() -> set[str]:
+        """The nodes whose diagnostics came once the simulation ran (before, the time is 0)."""
+        return {status.name.split(':')[0] for d in diagnostics if d.header.stamp.sec > 0
+                for status in d.status}
+    assert listener.spin_until(lambda: len(listener.models) > 300
+                               and {'learner_node', 'worldmodel_node'} <= named(), 90.0), (
+        len(listener.models), named())
+    sim_times = [time_to_seconds(m.header.stamp) for m in listener.models]
+    assert sim_times[-1] < 1e6  # seconds since the simulation began, not since 1970
+    stamps = [time_to_seconds(d.header.stamp) for d in diagnostics]
+    # on /clock: each node's diagnostics carry a time the simulation has reached
+    assert all(0.0 <= t <= sim_times[-1] + 1.0 for t in stamps), (stamps, sim_times[-1])

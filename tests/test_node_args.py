@@ -59,6 +59,7 @@ def test_unknown_arguments_and_bad_parameters_are_one_line_errors(
 
 READY = {'sim_node': 'simulating', 'worldmodel_node': 'following source',
          'learner_node': 'learning:', 'robot_bridge': 'bridging', 'field_view': 'drawing'}
+"""What each executable logs once it runs."""
 
 
 @pytest.mark.parametrize(('package', 'executable', 'times'),
@@ -69,7 +70,7 @@ def test_ctrl_c_ends_every_node_cleanly(package: str, executable: str, times: in
     for attempt in range(times):
         ports = ['--ros-args', *bridge_ports_args()] if package == 'robot_bridge' else []
         node = spawn(f'{executable}{attempt}', ROS2, 'run', package, executable, *ports)
-        assert wait_until(lambda node=node: READY.get(executable, READY[package]) in node.output(), 30.0), (
+        assert wait_until(lambda node=node: READY[executable] in node.output(), 30.0), (
             node.output())
         time.sleep(0.1 * attempt)  # a different moment of the spin each time
         assert node.stop() == 0, node.output()

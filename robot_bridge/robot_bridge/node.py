@@ -28,7 +28,13 @@ from robot_bridge.link import RobotLink
 from robot_bridge.protocol import REASONS, RobotCommand
 from soccer_interfaces.msg import Command, WorldModel
 from worldmodel_node.msgconv import world_model_to_msg
-from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
+from worldmodel_node.node_support import (
+    declare,
+    diagnostics,
+    diagnostics_timer,
+    run_node,
+    wall_timer,
+)
 from worldmodel_node.topics import (
     COMMAND,
     COMMAND_QOS,
@@ -87,7 +93,7 @@ class RobotBridge(Node):
         self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_PUBLISHER_QOS)
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(Command, COMMAND, self._on_command, COMMAND_QOS)
-        self.create_timer(WATCHDOG_PERIOD, self._watchdog)
+        wall_timer(self, WATCHDOG_PERIOD, self._watchdog)
         self._diagnostics_timer = diagnostics_timer(self, self._publish_diagnostics)
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self._running = True

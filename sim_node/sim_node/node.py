@@ -37,7 +37,7 @@ from soccer_interfaces.srv import ResetEpisode
 from worldmodel_node.model import EpisodeEnd
 from worldmodel_node.model import WorldModel as WorldModelData
 from worldmodel_node.msgconv import seconds_to_time, world_model_to_msg
-from worldmodel_node.node_support import declare, run_node
+from worldmodel_node.node_support import declare, run_node, wall_timer
 from worldmodel_node.topics import (
     CLOCK,
     CLOCK_QOS,
@@ -134,7 +134,7 @@ class SimNode(Node):
         if use_cmd_vel:
             self.create_subscription(Twist, CMD_VEL, self._on_cmd_vel, COMMAND_QOS)
         self.create_service(ResetEpisode, '~/reset', self._on_reset)
-        self._timer = self.create_timer(self._period(), self._on_timer)
+        self._timer = wall_timer(self, self._period(), self._on_timer)
         # Not sent yet: the first cycle goes out once its readers are there (_send_first). Sent
         # now it could reach the world-model node before this node hears the learner; the
         # learner's answer was then lost, the resend refused as a duplicate, and the graph

@@ -21,7 +21,13 @@ from rclpy.parameter import Parameter
 
 from soccer_interfaces.msg import WorldModel, WorldState
 from worldmodel_node.msgconv import world_model_from_msg, world_state_to_msg
-from worldmodel_node.node_support import declare, diagnostics, diagnostics_timer, run_node
+from worldmodel_node.node_support import (
+    declare,
+    diagnostics,
+    diagnostics_timer,
+    run_node,
+    wall_timer,
+)
 from worldmodel_node.processing import (
     AUTO,
     BAD_VALUE,
@@ -67,7 +73,7 @@ class WorldModelNode(Node):
         self._pub = self.create_publisher(WorldState, WORLD_STATE, STREAM_PUBLISHER_QOS)
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 10)
         self.create_subscription(WorldModel, WORLD_MODEL, self._on_world_model, STREAM_QOS)
-        self.create_timer(STALE_POLL, self._on_stale_check)
+        wall_timer(self, STALE_POLL, self._on_stale_check)
         self._diagnostics_timer = diagnostics_timer(self, self._publish_diagnostics)
         self.get_logger().info(f'following source {source!r}')
 

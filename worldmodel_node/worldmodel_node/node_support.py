@@ -1,7 +1,9 @@
 """What every node of the graph does the same way: parameters, diagnostics, running ``main``.
 
 Parameters are declared with a description and, for numbers, a range that rclpy enforces on
-``ros2 param set``. ``diagnostics`` builds each node's ``/diagnostics`` message. ``run_node``
+``ros2 param set``. ``diagnostics`` builds each node's ``/diagnostics`` message, stamped on
+the node's clock (the simulated time with ``use_sim_time``); ``wall_timer`` paces what must go
+by the wall clock whatever the node's clock says (a watchdog, a 10 Hz loop). ``run_node``
 is the Jazzy main loop: spin until Ctrl-C or SIGTERM, then destroy the node and shut down,
 exiting 0. Before spinning it answers ``--help`` with the node's parameters, refuses
 arguments it does not know, and turns a parameter override that does not fit
@@ -18,6 +20,7 @@ from pathlib import Path
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
@@ -77,11 +80,20 @@ DIAGNOSTICS_PERIOD = 1.0
 """Default seconds between a node's /diagnostics messages."""
 
 
+def wall_timer(node: Node, period: float, callback: Callable[[], None]) -> Timer:
+    """A timer every ``period`` wall-clock seconds, also under ``use_sim_time``.
+
+    On simulated time a node's own timers would stop with the simulation (a watchdog that
+    never fires) or race with it (diagnostics at 50 times their rate in lockstep).
+    """
+    return node.create_timer(period, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
 def diagnostics_timer(node: Node, publish: Callable[[], None]) -> Timer:
     """Declare ``diagnostics_period`` and call ``publish`` at that period, set at run time too."""
     period = declare(node, 'diagnostics_period', DIAGNOSTICS_PERIOD,
-                     'Seconds between diagnostics messages.', low=0.1, high=60.0)
-    timer = node.create_timer(period, publish)
+                     'Wall-clock seconds between diagnostics messages.', low=0.1, high=60.0)
+    timer = wall_timer(node, period, publish)
 
     def follow(params: list[Parameter]) -> None:
         for p in params:

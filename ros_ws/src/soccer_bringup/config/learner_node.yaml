@@ -21,5 +21,5 @@ learner_node:
     checkpoint: ''
     # Save every N finished episodes (0: only on shutdown and request).
     checkpoint_every: 10
-    # Seconds between diagnostics messages.
+    # Wall-clock seconds between diagnostics messages.
     diagnostics_period: 1.0

@@ -20,5 +20,5 @@ robot_bridge:
     command_timeout: 0.3
     # Seconds without a world model before the link is reported stale.
     link_timeout: 0.5
-    # Seconds between diagnostics messages.
+    # Wall-clock seconds between diagnostics messages.
     diagnostics_period: 1.0

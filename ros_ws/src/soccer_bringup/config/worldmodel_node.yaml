@@ -13,5 +13,5 @@ worldmodel_node:
     field_margin: 0.3
     # Seconds an unseen ball is remembered.
     ball_memory: 1.0
-    # Seconds between diagnostics messages.
+    # Wall-clock seconds between diagnostics messages.
     diagnostics_period: 1.0

@@ -154,7 +154,11 @@ def format_value(value: Value) -> str:
 
 
 def describe(options: GraphOptions) -> list[NodeSpec]:
-    """The graph's processes for these options, in start order."""
+    """The graph's processes for these options, in start order.
+
+    In lockstep every node runs on the simulator's ``/clock`` (``use_sim_time``), so headers,
+    ``/diagnostics`` and logs share one time base; in realtime they run on the wall clock.
+    """
     nodes = [NodeSpec('learner_node', 'learner_node', 'learner_node', {
         'seed': options.seed,
         'checkpoint': options.checkpoint,
@@ -181,11 +185,16 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
             'mode': options.mode,
             'seed': options.seed,
             'episode_timeout': options.episode_timeout,
-            # A recorder and the view must have matched before the first cycle, like the
-            # world-model node, or they would miss the first cycles.
-            'min_subscribers': world_model_readers(options),
+            # A recorder must have matched before the first cycle, like the world-model node,
+            # or it would miss the first cycles (the launcher waits for the view too, but a
+            # viewer that misses a first cycle loses nothing: the hold that 2 readers ask for,
+            # up to a heartbeat, is kept for recordings).
+            'min_subscribers': 1 + int(bool(options.record)),
             **({'lockstep_timeout': 5.0} if lockstep else {}),
         }, after_graph=True))
+    if lockstep:
+        for node in nodes:
+            node.parameters['use_sim_time'] = True
     return nodes
 
 
