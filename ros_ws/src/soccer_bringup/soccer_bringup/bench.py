@@ -1,7 +1,8 @@
 """``ros2 run soccer_bringup bench``: the graph's speed through its three processes.
 
 Lockstep: cycles per second the simulator, world-model node and learner sustain together.
-Realtime: the rates of ``world_model``, ``world_state`` and ``command`` (10 Hz expected) and
+Realtime: the rates of ``world_model``, ``world_state``, ``command`` and the view's
+``field_markers`` (10 Hz expected) and
 how long the learner takes to answer a world state, from the DDS source timestamps of the
 world state (sent by worldmodel_node) and of the command answering it (sent by learner_node),
 both taken from the machine's clock.
@@ -16,12 +17,20 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from visualization_msgs.msg import MarkerArray
 
 from soccer_bringup.graph import GraphOptions
 from soccer_bringup.launcher import Launcher
 from soccer_interfaces.msg import Command, WorldModel, WorldState
 from soccer_ros2cli.api.graph import CliNode, cli_node
-from worldmodel_node.topics import COMMAND, COMMAND_QOS, STREAM_QOS, WORLD_MODEL, WORLD_STATE
+from worldmodel_node.topics import (
+    COMMAND,
+    COMMAND_QOS,
+    FIELD_MARKERS,
+    STREAM_QOS,
+    WORLD_MODEL,
+    WORLD_STATE,
+)
 
 
 @dataclass
@@ -29,6 +38,7 @@ class Arrival:
     """One message seen by the probe."""
 
     cycle: int
+    """The cycle it answers or carries (0 for field_markers, which has none)."""
     sent_ns: int
     """DDS source timestamp: when the publisher sent it (system clock, ns)."""
     received: float
@@ -36,22 +46,25 @@ class Arrival:
 
 
 class GraphProbe:
-    """Watches world_model, world_state and command on a node; rates and answer latencies."""
+    """Watches world_model, world_state, command (and field_markers); rates, answer latencies."""
 
-    def __init__(self, cli: CliNode) -> None:
-        self.arrivals: dict[str, list[Arrival]] = {WORLD_MODEL: [], WORLD_STATE: [], COMMAND: []}
-        for topic, kind, qos in ((WORLD_MODEL, WorldModel, STREAM_QOS),
-                                 (WORLD_STATE, WorldState, STREAM_QOS),
-                                 (COMMAND, Command, COMMAND_QOS)):
+    def __init__(self, cli: CliNode, view: bool = True) -> None:
+        streams = [(WORLD_MODEL, WorldModel, STREAM_QOS), (WORLD_STATE, WorldState, STREAM_QOS),
+                   (COMMAND, Command, COMMAND_QOS)]
+        if view:
+            streams.append((FIELD_MARKERS, MarkerArray, STREAM_QOS))
+        self.arrivals: dict[str, list[Arrival]] = {topic: [] for topic, _, _ in streams}
+        for topic, kind, qos in streams:
             cli.node.create_subscription(kind, topic, self._keeper(topic), qos)
 
     def _keeper(self, topic: str) -> Callable[[object, dict], None]:
         kept = self.arrivals[topic]
 
-        def keep(msg: WorldModel | WorldState | Command, info: dict) -> None:
+        def keep(msg: WorldModel | WorldState | Command | MarkerArray, info: dict) -> None:
             if topic == WORLD_STATE and not msg.valid:
                 return
-            kept.append(Arrival(msg.cycle, int(info['source_timestamp']), time.monotonic()))
+            kept.append(Arrival(getattr(msg, 'cycle', 0), int(info['source_timestamp']),
+                                time.monotonic()))
         return keep
 
     def clear(self) -> None:
@@ -86,7 +99,7 @@ def spread_ms(values: np.ndarray) -> str:
 def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphProbe:
     """Run the graph for ``seconds`` after its first world model; the probe with what it saw."""
     with cli_node() as cli:
-        probe = GraphProbe(cli)
+        probe = GraphProbe(cli, options.view)
         launcher = Launcher(options, out=out, colour=False)
         try:
             launcher.start(cli)
