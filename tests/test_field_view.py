@@ -10,13 +10,11 @@ from itertools import pairwise
 from pathlib import Path
 
 import pytest
-import rclpy
 from conftest import ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
+from listeners import Listener
 from nav_msgs.msg import Odometry
-from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -132,15 +130,11 @@ def test_an_opponent_that_disappears_is_deleted_once_and_nothing_stays() -> None
     assert not [s for s in shapes if s.ns.startswith('opponent')]
 
 
-class ViewListener:
+class ViewListener(Listener):
     """An in-test node that publishes world models and keeps what the view publishes."""
 
     def __init__(self) -> None:
-        self.context = Context()
-        rclpy.init(args=[], context=self.context)
-        self.node = Node('test_view_listener', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__()
         self.markers: list[MarkerArray] = []
         self.odom: list[Odometry] = []
         self.tf: list[TFMessage] = []
@@ -150,13 +144,7 @@ class ViewListener:
         self.node.create_subscription(TFMessage, TF, self.tf.append, 100)
         self.node.create_subscription(TFMessage, TF_STATIC, self.tf_static.append,
                                       TF_STATIC_QOS)
-        self.models = self.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
-
-    def close(self) -> None:
-        """Destroy the node and its context."""
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        self.world_models = self.node.create_publisher(WorldModel, WORLD_MODEL, STREAM_QOS)
 
 
 @pytest.fixture
@@ -185,12 +173,20 @@ def spin(node: FieldViewNode, listener: ViewListener, condition: Callable[[], bo
 
 
 def send(node: FieldViewNode, listener: ViewListener, m: Model) -> MarkerArray:
-    """Publish one world model and return the MarkerArray drawn from it."""
-    before = len(listener.markers)
-    assert spin(node, listener, lambda: listener.models.get_subscription_count() > 0)
-    listener.models.publish(world_model_to_msg(m))
-    assert spin(node, listener, lambda: len(listener.markers) > before)
-    return listener.markers[-1]
+    """Publish one world model and return the MarkerArray drawn from it (by its stamp)."""
+    # both directions matched, so neither the world model nor its drawing goes unheard
+    assert spin(node, listener, lambda: listener.world_models.get_subscription_count() > 0
+                and node.count_publishers(WORLD_MODEL) > 0
+                and node.count_subscribers(FIELD_MARKERS) > 0
+                and listener.node.count_publishers(FIELD_MARKERS) > 0)
+    listener.world_models.publish(world_model_to_msg(m))
+
+    def drawn() -> list[MarkerArray]:
+        return [a for a in listener.markers
+                if time_to_seconds(a.markers[-1].header.stamp) == m.stamp]
+    assert spin(node, listener, lambda: len(drawn()) > 0)
+    (array,) = drawn()
+    return array
 
 
 def keyed(array: MarkerArray, action: int = Marker.ADD) -> dict[tuple[str, int], Marker]:
@@ -249,8 +245,8 @@ def test_a_bad_world_model_is_not_drawn_and_the_node_goes_on(
         view: tuple[FieldViewNode, ViewListener]) -> None:
     node, listener = view
     send(node, listener, model())
-    listener.models.publish(world_model_to_msg(model(x=math.nan, cycle=2)))
-    listener.models.publish(world_model_to_msg(model(x=50.0, cycle=3)))
+    listener.world_models.publish(world_model_to_msg(model(x=math.nan, cycle=2)))
+    listener.world_models.publish(world_model_to_msg(model(x=50.0, cycle=3)))
     array = send(node, listener, model(stamp=10.3, cycle=4))
     assert 'cycle 4' in keyed(array)['status', 0].text
     assert node.drawn == 2
