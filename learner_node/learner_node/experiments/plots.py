@@ -6,6 +6,7 @@ the baseline as a line; bars with 95 % intervals (table1, goals) and the paper's
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -59,7 +60,8 @@ def plot_bars(groups: dict[str, dict[str, dict]], paper: dict[str, dict[str, flo
         if marks:
             ax.plot(*zip(*marks, strict=True), 'k_', markersize=18, markeredgewidth=2,
                     label='paper' if i == 0 else None)
-    ax.set_xticks(np.arange(len(keys)), [k.replace('_', ' ') for k in keys])
+    # two lines per label at most, so that six bars' names do not run into each other
+    ax.set_xticks(np.arange(len(keys)), [textwrap.fill(k.replace('_', ' '), 14) for k in keys])
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3, axis='y')
