@@ -8,6 +8,8 @@ ROS2 := $(VENV)/bin/ros2
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 # Extra pytest arguments, e.g. `make test PYTEST_ARGS='-m "not slow"'`.
 PYTEST_ARGS ?=
+# Extra demo arguments, e.g. `make demo DEMO_ARGS=--foxglove` (see `ros2 run soccer_bringup demo --help`).
+DEMO_ARGS ?=
 # Minutes the soak runs the realtime graph, e.g. `make soak MINUTES=60`.
 MINUTES ?= 10
 
@@ -17,7 +19,7 @@ setup:
 	@$(PYTHON) tools/bootstrap.py
 
 demo: setup
-	$(ROS2) run soccer_bringup demo
+	$(ROS2) run soccer_bringup demo $(DEMO_ARGS)
 
 lint: setup
 	$(VENV)/bin/ruff check .

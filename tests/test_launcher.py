@@ -15,11 +15,15 @@ import pytest
 import yaml
 from conftest import ROOT, ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
+from foxglove_client import FoxgloveClient
 from listeners import Listener
+from mcap_ros2._dynamic import generate_dynamic
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
+from test_foxglove_bridge import free_port
 
+from soccer_bringup.foxglove_channels import websocket_url
 from soccer_bringup.graph import (
     RECORDED_TOPICS,
     VIEW_TOPICS,
@@ -264,3 +268,27 @@ def test_in_lockstep_every_node_stamps_with_the_simulated_time(
     stamps = [time_to_seconds(d.header.stamp) for d in diagnostics]
     # on /clock: each node's diagnostics carry a time the simulation has reached
     assert all(0.0 <= t <= sim_times[-1] + 1.0 for t in stamps), (stamps, sim_times[-1])
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(180)
+def test_with_foxglove_a_client_sees_the_scene_of_the_running_graph(
+        spawn: Callable[..., Child]) -> None:
+    port = free_port()
+    launcher = spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'lockstep',
+                     '--foxglove', '--foxglove-port', str(port), '--episode-timeout', '5')
+    assert wait_until(lambda: 'serving ws://' in launcher.output(), 90.0), launcher.output()
+    with FoxgloveClient(websocket_url('127.0.0.1', port), timeout=60.0) as client:
+        wanted = ('/field_markers', '/tf', '/world_model', '/learner_status')
+        assert client.wait_for(lambda: set(wanted) <= set(client.topics()), 60.0), (
+            sorted(client.topics()), launcher.output()[-2000:])
+        client.subscribe(client.topics()[t]['id'] for t in wanted)
+        assert client.wait_for(lambda: all(client.on(t) for t in wanted), 60.0)
+        channel = client.topics()['/field_markers']
+        assert (channel['encoding'], channel['schemaEncoding']) == ('cdr', 'ros2msg')
+        decode = generate_dynamic(channel['schemaName'], channel['schema'])[
+            channel['schemaName']]
+        array = decode(client.on('/field_markers')[-1].payload)
+        assert {m.header.frame_id for m in array.markers} == {'field'}
+        assert {m.ns for m in array.markers} >= {'field', 'goals', 'robot', 'status'}
+    assert launcher.poll() is None, launcher.output()[-2000:]

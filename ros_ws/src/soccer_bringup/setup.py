@@ -30,6 +30,7 @@ setup(
             'render_bag = soccer_bringup.render_bag:main',
             'bag_bench = soccer_bringup.bag_bench:main',
             'soak = soccer_bringup.soak:main',
+            'foxglove_bridge = soccer_bringup.foxglove_bridge:main',
         ],
     },
 )

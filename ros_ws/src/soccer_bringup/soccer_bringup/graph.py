@@ -62,6 +62,7 @@ class GraphOptions:
                          '(field_view; true/false)')
     foxglove: bool = _option(False, 'serve the graph to Foxglove on ws://127.0.0.1:8765 '
                              '(foxglove_bridge; true/false)')
+    foxglove_port: int = _option(8765, "the Foxglove bridge's TCP port on 127.0.0.1")
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():
@@ -70,6 +71,8 @@ class GraphOptions:
                 raise ValueError(f'{name} {value!r}: one of {", ".join(allowed)}')
         if self.checkpoint_every < 0:
             raise ValueError(f'checkpoint_every {self.checkpoint_every}: must be >= 0')
+        if not 1 <= self.foxglove_port <= 65535:
+            raise ValueError(f'foxglove_port {self.foxglove_port}: 1 to 65535')
         if not 0.0 <= self.episode_timeout <= 3600.0:
             raise ValueError(f'episode_timeout {self.episode_timeout}: 0 to 3600 s')
 
@@ -177,7 +180,8 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
         nodes.append(NodeSpec('worldmodel_node', 'field_view', 'field_view', {
             'max_rate': LOCKSTEP_VIEW_RATE if lockstep else 0.0}))
     if options.foxglove:
-        nodes.append(NodeSpec(PACKAGE, 'foxglove_bridge', 'foxglove_bridge'))
+        nodes.append(NodeSpec(PACKAGE, 'foxglove_bridge', 'foxglove_bridge',
+                              {'port': options.foxglove_port}))
     if options.source == 'sim':
         nodes.append(NodeSpec('sim_node', 'sim_node', 'sim_node', {
             'scenario': options.scenario,
