@@ -15,6 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Listener
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -25,6 +26,7 @@ from soccer_bringup.graph import RECORDED_TOPICS, VIEW_TOPICS
 from soccer_bringup.marker_picture import MarkerPicture
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import EpisodeSummary, LearnerStatus, WorldModel
+from soccer_rosbag2.reader import BagReader
 from worldmodel_node.field import FieldConfig
 from worldmodel_node.field_view import TF_STATIC_QOS, FieldViewNode, markers
 from worldmodel_node.model import Opponent, OpponentRole
@@ -332,3 +334,45 @@ def test_a_bag_is_drawn_from_its_markers_as_a_3d_panel_keeps_them() -> None:
     x, y = picture.pixel(1.0, 0.5)
     r, _, b = picture.frame().getpixel((round(x), round(y)))
     assert b > 150 and r < 100
+
+
+SAMPLE = Path(__file__).resolve().parent.parent / 'bags' / 'sample'
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(180)
+def test_the_view_draws_a_bag_played_back_as_it_drew_it_live(
+        spawn: Callable[..., Child], ros_domain: int) -> None:
+    recorded = {time_to_seconds(a.markers[-1].header.stamp): a for a in (
+        deserialize_message(m.data, MarkerArray)
+        for m in BagReader(SAMPLE).messages(['/field_markers']))}
+    listener = ViewListener()
+    try:
+        view = spawn('field_view', ROS2, 'run', 'worldmodel_node', 'field_view')
+        assert wait_until(lambda: 'drawing' in view.output(), 60.0), view.output()
+
+        def matched() -> bool:
+            listener.executor.spin_once(timeout_sec=0.05)
+            return listener.node.count_publishers(FIELD_MARKERS) > 0
+        assert wait_until(matched, 60.0, interval=0.0)
+        spawn('play', ROS2, 'bag', 'play', str(SAMPLE), '--topics', '/world_model',
+              '--delay', '1.5')
+
+        def drawn() -> bool:
+            listener.executor.spin_once(timeout_sec=0.05)
+            return len(listener.markers) >= len(recorded) - 5
+        assert wait_until(drawn, 90.0, interval=0.0), (len(listener.markers), len(recorded))
+        # what it draws from the replay is what it drew from the live graph, cycle for cycle
+        # (but the running skill: only world_model is replayed, no learner_status)
+        def shown(array: MarkerArray) -> list[tuple]:
+            return [(m.ns, m.id, m.action, m.pose.position.x, m.pose.position.y, m.color.a,
+                     m.text.split('score')[-1]) for m in array.markers]
+        same = 0
+        for array in listener.markers:
+            live = recorded.get(time_to_seconds(array.markers[-1].header.stamp))
+            if live is not None:
+                assert shown(array) == shown(live)
+                same += 1
+        assert same >= len(recorded) - 5
+    finally:
+        listener.close()
