@@ -1,11 +1,13 @@
 """foxglove_bridge: the graph's topics on a Foxglove WebSocket, seen by an independent client.
 
-The client (``foxglove_client``) speaks the published protocol on ``websockets``; payloads are
-decoded with mcap-ros2-support's dynamic decoder from the advertised schema text alone.
+The client (``soccer_bringup.foxglove_client``) speaks the published protocol on
+``websockets``; payloads are decoded with mcap-ros2-support's dynamic decoder from the
+advertised schema text alone.
 """
 
 from __future__ import annotations
 
+import re
 import signal
 import socket
 import subprocess
@@ -17,14 +19,15 @@ import pytest
 import rclpy
 import yaml
 from conftest import ROS2, wait_until
-from foxglove_client import FoxgloveClient
 from listeners import Listener
 from mcap_ros2._dynamic import generate_dynamic
 from std_msgs.msg import String
 from test_graph import start_sim
 
+from soccer_bringup import bench
 from soccer_bringup.foxglove_bridge import FoxgloveBridge
 from soccer_bringup.foxglove_channels import BridgeError, topic_selection, websocket_url
+from soccer_bringup.foxglove_client import FoxgloveClient
 from soccer_bringup.graph import config_file
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import WorldModel
@@ -289,3 +292,17 @@ def test_topic_selection_is_the_recorders_with_whole_name_patterns() -> None:
     with pytest.raises(BridgeError, match="'a\\(' is not a regular expression"):
         topic_selection([], ['a('])
     assert websocket_url('::1', 8765) == 'ws://[::1]:8765'
+
+
+def test_the_bench_measures_the_bridge_beside_the_lockstep_graph(
+        ros_domain: int, capsys: pytest.CaptureFixture[str]) -> None:
+    # longer than the lockstep timeout (5 s): a start-up stall of the lockstep graph (a lost
+    # answer to a resent first cycle, seen about once in four starts) ends within the window
+    bench.bridge_cost(8.0)
+    line = capsys.readouterr().out.strip()
+    found = re.fullmatch(r'foxglove: lockstep world_model -> command p50 ([\d.]+) ms without '
+                         r'the bridge, ([\d.]+) ms with a viewer on every channel \([-+][\d.]+ '
+                         r'ms\); the bridge used ([\d.]+) % of a core forwarding (\d+) '
+                         r'messages/s', line)
+    assert found, line
+    assert float(found.group(3)) > 0.0 and int(found.group(4)) > 100

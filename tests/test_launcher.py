@@ -15,7 +15,6 @@ import pytest
 import yaml
 from conftest import ROOT, ROS2, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
-from foxglove_client import FoxgloveClient
 from listeners import Listener
 from mcap_ros2._dynamic import generate_dynamic
 from rclpy.serialization import deserialize_message
@@ -24,6 +23,7 @@ from rosbags.typesys import Stores, get_typestore
 from test_foxglove_bridge import free_port
 
 from soccer_bringup.foxglove_channels import websocket_url
+from soccer_bringup.foxglove_client import FoxgloveClient
 from soccer_bringup.graph import (
     RECORDED_TOPICS,
     VIEW_TOPICS,

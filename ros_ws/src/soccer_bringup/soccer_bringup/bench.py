@@ -5,20 +5,29 @@ Realtime: the rates of ``world_model``, ``world_state``, ``command`` and the vie
 ``field_markers`` (10 Hz expected) and
 how long the learner takes to answer a world state, from the DDS source timestamps of the
 world state (sent by worldmodel_node) and of the command answering it (sent by learner_node),
-both taken from the machine's clock.
+both taken from the machine's clock. The Foxglove bridge: the lockstep world_model -> command
+latency without it and with it serving a client subscribed to every channel, and its share of
+a core.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
+import socket
 import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from visualization_msgs.msg import MarkerArray
 
+from soccer_bringup.foxglove_channels import websocket_url
+from soccer_bringup.foxglove_client import FoxgloveClient
 from soccer_bringup.graph import GraphOptions
 from soccer_bringup.launcher import Launcher
 from soccer_interfaces.msg import Command, WorldModel, WorldState
@@ -56,6 +65,10 @@ class GraphProbe:
         self.arrivals: dict[str, list[Arrival]] = {topic: [] for topic, _, _ in streams}
         for topic, kind, qos in streams:
             cli.node.create_subscription(kind, topic, self._keeper(topic), qos)
+        self.bridge_cpu = 0.0
+        """Share of one core the Foxglove bridge used while measured (0 without it)."""
+        self.viewed = 0
+        """Messages the Foxglove viewer received (0 without the bridge)."""
 
     def _keeper(self, topic: str) -> Callable[[object, dict], None]:
         kept = self.arrivals[topic]
@@ -79,9 +92,9 @@ class GraphProbe:
             return 0.0
         return (len(kept) - 1) / max(1e-9, kept[-1].received - kept[0].received)
 
-    def latencies_ms(self) -> np.ndarray:
-        """For each answered world state: command sent minus world state sent, milliseconds."""
-        states = {a.cycle: a.sent_ns for a in self.arrivals[WORLD_STATE]}
+    def latencies_ms(self, since: str = WORLD_STATE) -> np.ndarray:
+        """For each answered cycle: command sent minus ``since`` sent, milliseconds."""
+        states = {a.cycle: a.sent_ns for a in self.arrivals[since]}
         return np.array([(c.sent_ns - states[c.cycle]) / 1e6
                          for c in self.arrivals[COMMAND] if c.cycle in states])
 
@@ -96,22 +109,74 @@ def spread_ms(values: np.ndarray) -> str:
     return f'p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {values.max():.3f} ms'
 
 
+class Viewer(threading.Thread):
+    """A Foxglove client subscribed to every channel of the bridge, reading until stopped."""
+
+    def __init__(self, port: int) -> None:
+        super().__init__(name='viewer')
+        self.url = websocket_url('127.0.0.1', port)
+        self.done = threading.Event()
+        self.ready = threading.Event()
+        self.received = 0
+
+    def run(self) -> None:
+        """Connect, subscribe to every channel once the graph's are advertised, then read."""
+        with FoxgloveClient(self.url, timeout=30.0) as client:
+            client.wait_for(lambda: {'/' + WORLD_MODEL, '/' + FIELD_MARKERS,
+                                     '/' + COMMAND} <= set(client.topics()), 30.0)
+            client.subscribe(channel['id'] for channel in client.topics().values())
+            self.ready.set()
+            while not self.done.is_set():
+                client.receive(0.05)
+            self.received = len(client.messages)
+
+
+def cpu_seconds(pid: int) -> float:
+    """CPU time (user and system) a process has used so far, seconds (Linux /proc)."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def free_port() -> int:
+    """A TCP port on the loopback interface that nothing listens on now."""
+    with socket.socket() as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
+
+
 def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphProbe:
-    """Run the graph for ``seconds`` after its first world model; the probe with what it saw."""
+    """Run the graph for ``seconds`` after its first world model; the probe with what it saw.
+
+    With the Foxglove bridge, a ``Viewer`` reads it all the while; the probe then also has the
+    bridge's share of a core (``bridge_cpu``) and the messages the viewer got (``viewed``).
+    """
     with cli_node() as cli:
         probe = GraphProbe(cli, options.view)
         launcher = Launcher(options, out=out, colour=False)
+        viewer = Viewer(options.foxglove_port) if options.foxglove else None
         try:
             launcher.start(cli)
             if not cli.wait_for(lambda: probe.cycles() > 0 or launcher.failed(), 60.0):
                 raise RuntimeError('no world model within 60 s')
+            if viewer is not None:
+                viewer.start()
+                if not cli.wait_for(viewer.ready.is_set, 60.0):
+                    raise RuntimeError('the Foxglove viewer did not subscribe within 60 s')
             cli.spin_for(1.0)  # let discovery and the first episode settle
             probe.clear()
+            bridge = next((c for c in launcher.children if c.name == 'foxglove_bridge'), None)
+            used = cpu_seconds(bridge.process.pid) if bridge else 0.0
             cli.spin_for(seconds)
+            if bridge is not None:
+                probe.bridge_cpu = (cpu_seconds(bridge.process.pid) - used) / seconds
             failed = launcher.failed()
             if failed is not None:
                 raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
         finally:
+            if viewer is not None:
+                viewer.done.set()
+                viewer.join(30.0)
+                probe.viewed = viewer.received
             launcher.stop()
     return probe
 
@@ -133,7 +198,26 @@ def main(argv: list[str] | None = None) -> int:
     if latency.size:
         print(f'realtime: learner answer latency {spread_ms(latency)} '
               f'over {latency.size} world states')
+    bridge_cost(args.seconds)
     return 0
+
+
+def bridge_cost(seconds: float) -> None:
+    """Print the lockstep world_model -> command latency without and with the Foxglove bridge."""
+    options = GraphOptions(mode='lockstep', episode_timeout=20.0)
+    without = measure(options, seconds)
+    served = measure(dataclasses.replace(options, foxglove=True, foxglove_port=free_port()),
+                     seconds)
+    alone, with_bridge = without.latencies_ms(WORLD_MODEL), served.latencies_ms(WORLD_MODEL)
+    if not (alone.size and with_bridge.size):
+        counts = [{t: len(a) for t, a in probe.arrivals.items()} for probe in (without, served)]
+        print(f'foxglove: no answered cycles to compare (seen without, with: {counts})')
+        return
+    added = np.median(with_bridge) - np.median(alone)
+    print(f'foxglove: lockstep world_model -> command p50 {np.median(alone):.3f} ms without '
+          f'the bridge, {np.median(with_bridge):.3f} ms with a viewer on every channel '
+          f'({added:+.3f} ms); the bridge used {100 * served.bridge_cpu:.1f} % of a core '
+          f'forwarding {served.viewed / seconds:.0f} messages/s')
 
 
 if __name__ == '__main__':

@@ -1,4 +1,4 @@
-"""A small client of the Foxglove WebSocket protocol, for the tests.
+"""A small client of the Foxglove WebSocket protocol, for the tests and ``bench``.
 
 Written from the published protocol (foxglove/ws-protocol, docs/spec.md) on ``websockets``, so
 that the bridge is checked by something other than the SDK that serves it: the server's JSON
@@ -61,7 +61,7 @@ class FoxgloveClient:
         self._ids = itertools.count()
         first = json.loads(self._ws.recv(timeout))
         if first.get('op') != 'serverInfo':
-            raise AssertionError(f'the first message is not serverInfo: {first}')
+            raise ConnectionError(f'{url}: the first message is not serverInfo: {first}')
         self.server_info: dict = first
 
     @property
