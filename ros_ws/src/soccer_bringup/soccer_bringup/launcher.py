@@ -21,17 +21,16 @@ from typing import TextIO
 
 from soccer_bringup.graph import (
     CHOICES,
-    VIEW_TOPICS,
     GraphOptions,
     describe,
     parse_value,
     record_arguments,
+    recorded_topics,
     world_model_readers,
 )
 from soccer_bringup.processes import Child, stop_all
 from soccer_ros2cli.api.ament import apply_graph_defaults
 from soccer_ros2cli.api.graph import CliNode, cli_node
-from worldmodel_node.topics import TF_STATIC
 
 CONNECT_TIMEOUT = 30.0
 """Seconds to wait for the learner and the world-model node to find each other."""
@@ -93,14 +92,15 @@ class Launcher:
         """Wait until the learner and world-model node (and view and recorder) are on the graph.
 
         world_state has its publisher and its subscribers, world_model its subscribers and
-        command its publisher (the view's topics their recorder), so that the simulator's first
-        cycle reaches everyone.
+        command its publisher (and every recorded topic its recorder), so that the simulator's
+        first cycle reaches everyone.
         """
         recording = self.options.record != ''
         readers = world_model_readers(self.options)
-        # the view's streams, which the recorder must have matched too (/tf_static is latched)
-        drawn = ['/' + t.lstrip('/') for t in VIEW_TOPICS if t != TF_STATIC] if (
-            recording and self.options.view) else []
+        # every recorded topic the recorder has subscribed: it subscribes a named topic once it
+        # sees the publisher, which on a loaded machine came after the first cycle's answer
+        recorded = ['/' + t.lstrip('/') for t in recorded_topics(self.options)] if (
+            recording) else []
         node = graph.node
 
         def connected() -> bool:
@@ -109,7 +109,7 @@ class Launcher:
                 and node.count_subscribers('/world_state') >= 1 + int(recording)
                 and node.count_subscribers('/world_model') >= readers
                 and node.count_publishers('/command') >= 1
-                and all(node.count_subscribers(topic) >= 1 for topic in drawn))
+                and all(node.count_subscribers(topic) >= 1 for topic in recorded))
 
         if not graph.wait_for(connected, CONNECT_TIMEOUT):
             raise RuntimeError(f'the graph did not connect within {CONNECT_TIMEOUT:.0f} s')
