@@ -23,7 +23,8 @@ from soccer_rosbag2.player import Player, PlayOptions
 from soccer_rosbag2.reader import BagError, BagReader
 from soccer_rosbag2.summary import format_info
 
-SAMPLE = ROOT / 'bags' / 'sample'
+ONE_CHUNK = ROOT / 'tests' / 'fixtures' / 'one_chunk'
+"""The graph's first sample bag (one zstd chunk, 404 messages), kept for the damage tests."""
 COUNT = 600
 """World models in each bag written here: 0.1 s apart, in chunks of 16 KiB (about 40 each)."""
 PERIOD_NS = 100_000_000
@@ -204,13 +205,13 @@ def test_a_broken_chunk_header_is_read_by_the_summary_when_it_holds(
 
 
 def sample_copy(directory: Path, damage: Callable[[bytearray], None]) -> Path:
-    """A copy of the sample bag (one zstd chunk, 404 messages) with its MCAP file damaged."""
-    return damaged(SAMPLE / 'sample_0.mcap', directory, damage)
+    """A copy of the one-chunk sample bag (404 messages) with its MCAP file damaged."""
+    return damaged(ONE_CHUNK / 'sample_0.mcap', directory, damage)
 
 
 def test_a_bag_with_nothing_readable_is_an_error_naming_the_file(
         tmp_path: Path, ros_env: dict[str, str]) -> None:
-    [chunk] = chunk_indexes(SAMPLE / 'sample_0.mcap')
+    [chunk] = chunk_indexes(ONE_CHUNK / 'sample_0.mcap')
     cut = sample_copy(tmp_path / 'cut', cut_at(30_000))  # the issue's cases
     flips = sample_copy(tmp_path / 'flips', flipped(*chunk_data(chunk)))
     garbage = tmp_path / 'garbage.mcap'
