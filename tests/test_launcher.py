@@ -121,7 +121,8 @@ def test_the_graph_description() -> None:
     assert [s.name for s in describe(GraphOptions(view=False, foxglove=True))] == [
         'learner_node', 'worldmodel_node', 'foxglove_bridge', 'sim_node']
     assert describe(GraphOptions())[-1].parameters['min_subscribers'] == 1
-    assert describe(GraphOptions(record='b'))[-1].parameters['min_subscribers'] == 2
+    assert describe(GraphOptions(record='b'))[-1].parameters['min_subscribers'] == 3
+    assert describe(GraphOptions(record='b', view=False))[-1].parameters['min_subscribers'] == 2
     assert record_arguments(GraphOptions()) is None
     topics = (*RECORDED_TOPICS, *VIEW_TOPICS)
     assert record_arguments(GraphOptions(record='b'))[-len(topics):] == list(topics)

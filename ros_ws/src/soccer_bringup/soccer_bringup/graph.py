@@ -189,11 +189,11 @@ def describe(options: GraphOptions) -> list[NodeSpec]:
             'mode': options.mode,
             'seed': options.seed,
             'episode_timeout': options.episode_timeout,
-            # A recorder must have matched before the first cycle, like the world-model node,
-            # or it would miss the first cycles (the launcher waits for the view too, but a
-            # viewer that misses a first cycle loses nothing: the hold that 2 readers ask for,
-            # up to a heartbeat, is kept for recordings).
-            'min_subscribers': 1 + int(bool(options.record)),
+            # With a recorder, every reader (the recorder and the view too) must have matched
+            # before the first cycle, or the bag would miss the first cycles; 2 or more ask
+            # sim_node to hold the first cycle until all acknowledged it (up to a heartbeat,
+            # which a graph without a recording need not pay: a viewer loses nothing).
+            'min_subscribers': world_model_readers(options) if options.record else 1,
             **({'lockstep_timeout': 5.0} if lockstep else {}),
         }, after_graph=True))
     if lockstep:
