@@ -25,6 +25,7 @@ from std_msgs.msg import String
 from test_graph import start_sim
 
 from soccer_bringup import bench
+from soccer_bringup.bench import free_port
 from soccer_bringup.foxglove_bridge import FoxgloveBridge
 from soccer_bringup.foxglove_channels import BridgeError, topic_selection, websocket_url
 from soccer_bringup.foxglove_client import FoxgloveClient
@@ -40,13 +41,6 @@ pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
 WORLD_MODEL_TYPE = 'soccer_interfaces/msg/WorldModel'
 WAIT = 60.0
 """Seconds to wait for anything that should come (a loaded 2-core machine is slow)."""
-
-
-def free_port() -> int:
-    """A TCP port on the loopback interface that nothing listens on now."""
-    with socket.socket() as probe:
-        probe.bind(('127.0.0.1', 0))
-        return probe.getsockname()[1]
 
 
 def start_bridge(spawn: Callable[..., Child], port: int, *ros_args: str,

@@ -20,8 +20,8 @@ from mcap_ros2._dynamic import generate_dynamic
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
-from test_foxglove_bridge import free_port
 
+from soccer_bringup.bench import free_port
 from soccer_bringup.foxglove_channels import websocket_url
 from soccer_bringup.foxglove_client import FoxgloveClient
 from soccer_bringup.graph import (
