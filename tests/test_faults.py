@@ -50,7 +50,8 @@ def test_a_restarted_simulator_is_heard_at_once_and_the_learner_carries_on(
     watcher.node.create_subscription(LearnerStatus, LEARNER_STATUS, statuses.append, STREAM_QOS)
     sim_args = ['-p', 'scenario:=approachBall', '-p', 'seed:=3']
     procs = start_graph(spawn, watcher, sim_args, [])
-    # Long enough that the first run's stamps lie well beyond the restarted run's.
+    # Long enough that the first run's cycles lie well beyond the restarted run's: in realtime
+    # the stamps are wall time and rise over the restart, the cycles begin again.
     assert watcher.spin_until(lambda: len(statuses) >= 40, 40.0), procs['learner'].output()
     before = statuses[-1]
     procs['sim'].stop()

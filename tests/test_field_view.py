@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import replace
 from itertools import pairwise
@@ -268,10 +269,14 @@ def test_the_view_node_holds_ten_hertz_beside_the_simulator(
             listener.executor.spin_once(timeout_sec=0.05)
             return len(listener.markers) >= 40
         assert wait_until(spun, 60.0, interval=0.0), len(listener.markers)
-        stamps = [time_to_seconds(a.markers[-1].header.stamp) for a in listener.markers[-30:]]
-        # every cycle of the simulator's 10 Hz is drawn, none skipped
-        steps = [round(b - a, 3) for a, b in pairwise(stamps)]
-        assert set(steps) == {0.1}, steps
+        drawn = listener.markers[-30:]
+        # every cycle of the simulator's 10 Hz is drawn, none skipped (the caption names it) ...
+        cycles = [int(a.markers[-1].text.rsplit('cycle ', 1)[1]) for a in drawn]
+        assert [b - a for a, b in pairwise(cycles)] == [1] * 29, cycles
+        # ... stamped in realtime with the wall clock: rising, about 0.1 s apart, and now
+        stamps = [time_to_seconds(a.markers[-1].header.stamp) for a in drawn]
+        assert all(0.0 < b - a < 0.5 for a, b in pairwise(stamps)), stamps
+        assert abs(stamps[-1] - time.time()) < 5.0
         assert {m.header.frame_id for m in listener.markers[-1].markers} == {FRAME}
     finally:
         listener.close()

@@ -7,6 +7,7 @@ import importlib.util
 import os
 import signal
 import sys
+import time
 import types
 from collections.abc import Callable
 from pathlib import Path
@@ -269,6 +270,26 @@ def test_in_lockstep_every_node_stamps_with_the_simulated_time(
     stamps = [time_to_seconds(d.header.stamp) for d in diagnostics]
     # on /clock: each node's diagnostics carry a time the simulation has reached
     assert all(0.0 <= t <= sim_times[-1] + 1.0 for t in stamps), (stamps, sim_times[-1])
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_in_realtime_every_node_stamps_with_the_wall_clock(
+        spawn: Callable[..., Child], listener: Listener) -> None:
+    diagnostics: list[DiagnosticArray] = []
+    listener.node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+    spawn('soccer', ROS2, 'run', 'soccer_bringup', 'soccer', '--mode', 'realtime')
+
+    def named() -> set[str]:
+        return {status.name.split(':')[0] for d in diagnostics for status in d.status}
+    assert listener.spin_until(lambda: len(listener.models) > 20
+                               and {'learner_node', 'worldmodel_node'} <= named(), 90.0), (
+        len(listener.models), named())
+    now = time.time()
+    # world models and every node's diagnostics on one time base: the wall clock, now
+    stamps = [time_to_seconds(m.header.stamp) for m in listener.models[-20:]]
+    stamps += [time_to_seconds(d.header.stamp) for d in diagnostics[-10:]]
+    assert all(abs(t - now) < 10.0 for t in stamps), (stamps, now)
 
 
 @pytest.mark.ros

@@ -163,6 +163,23 @@ def test_a_restarted_source_is_a_new_run_heard_at_once() -> None:
     assert proc.process(model(stamp=0.2, episode=0), 6.1).events == 0
 
 
+def test_a_restarted_wall_clock_source_is_told_by_its_cycles() -> None:
+    """Realtime stamps are wall time and keep rising over a restart; the cycles start again."""
+    proc = p.WorldModelProcessor()
+    wall = 1_797_000_000.0
+    proc.process(model(stamp=wall, cycle=412, episode=3), 0.0)
+    # Within the stale timeout a cycle going back is no restart ...
+    assert proc.process(model(stamp=wall + 0.1, cycle=2, episode=3), 0.1).events == 0
+    # ... after a silence the same run coming back counts on and is no restart either ...
+    back = proc.process(model(stamp=wall + 5.0, cycle=420, episode=3), 5.0)
+    assert not back.events & p.EVENT_SOURCE_CHANGED
+    assert proc.restarts == 0
+    # ... but one whose cycles began again is a new run.
+    restarted = proc.process(model(stamp=wall + 9.0, cycle=1, episode=1), 9.0)
+    assert restarted.events & p.EVENT_SOURCE_CHANGED and restarted.events & p.EVENT_EPISODE_START
+    assert proc.restarts == 1
+
+
 def test_one_absurd_stamp_locks_a_source_out_for_the_stale_timeout_only() -> None:
     proc = p.WorldModelProcessor()
     proc.process(model(stamp=10.0), 0.0)

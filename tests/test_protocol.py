@@ -14,6 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from robot_bridge.host_clock import HostClock
 from robot_bridge.link import RobotLink
 from robot_bridge.protocol import (
     HEADER,
@@ -295,3 +296,16 @@ def test_a_restarted_robot_is_heard_again_after_a_silence() -> None:
     finally:
         link.close()
         robot.close()
+
+
+def test_the_robots_stamps_go_on_the_host_clock_with_their_spacing_kept() -> None:
+    host = iter([1_797_000_000.0, 1_797_000_500.0, 1_797_000_900.0])
+    clock = HostClock(now=lambda: next(host))
+    # One offset for the run: the robot's spacing kept, starting at the host's time.
+    assert [clock.stamp(t) for t in (42.0, 42.1, 42.25)] == pytest.approx(
+        [1_797_000_000.0, 1_797_000_000.1, 1_797_000_000.25], abs=1e-6)
+    # The robot rebooted (its clock began again): a new offset, stamps still rising.
+    assert clock.stamp(0.5) == 1_797_000_500.0
+    assert clock.stamp(0.6) == pytest.approx(1_797_000_500.1, abs=1e-6)
+    # A robot stamp too far ahead to shift into a message's stamp is put at the host's now.
+    assert clock.stamp(bounds.MAX_STAMP - 1.0) == 1_797_000_900.0

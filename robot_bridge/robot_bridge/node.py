@@ -1,8 +1,9 @@
 """``robot_bridge``: a real robot (or the emulator) in the graph, over UDP.
 
 Publishes the robot's world models on ``world_model`` (source ``robot/<robot_name>``) exactly
-like sim_node publishes the simulator's, forwards ``command`` messages answering this source
-(and those naming no source, as generic tools send them) to the robot, and reports the link on
+like sim_node publishes the simulator's, stamped on the host's wall clock (``HostClock``);
+forwards ``command`` messages answering this source (and those naming no source, as generic
+tools send them) to the robot, and reports the link on
 ``/diagnostics`` (packets per second, loss, latency, drops by reason). Watchdogs: when no
 command came for ``command_timeout`` seconds the robot gets stop commands, ten per second; when
 no world model came for ``link_timeout`` seconds the link is reported stale, and nothing old is
@@ -24,6 +25,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from robot_bridge.host_clock import HostClock
 from robot_bridge.link import RobotLink
 from robot_bridge.protocol import REASONS, RobotCommand
 from soccer_interfaces.msg import Command, WorldModel
@@ -87,6 +89,7 @@ class RobotBridge(Node):
         self.reader_errors = 0
         self.stop_commands = 0
         self._last_cycle = 0
+        self._host_clock = HostClock()
         self._last_command = time.monotonic()
         self._last_stop = 0.0
         self._stale_reported = False
@@ -117,6 +120,7 @@ class RobotBridge(Node):
             try:
                 for model in self.link.receive(0.1):
                     model.source = self.source
+                    model.stamp = self._host_clock.stamp(model.stamp)
                     self._last_cycle = model.cycle
                     self._pub.publish(world_model_to_msg(model, self._frame_id))
             except Exception as exc:  # the reader must outlive any one datagram

@@ -1,14 +1,16 @@
 """``sim_node``: the simulated robot's side of the graph.
 
 Publishes ``world_model`` (soccer_interfaces/WorldModel), one per 10 Hz cycle of simulated time,
-and ``/clock``; subscribes ``command`` (soccer_interfaces/Command) and drives the learner's robot
-with it (and ``cmd_vel`` only when ``use_cmd_vel`` is set). Two modes:
+and ``/clock`` with its stamp; subscribes ``command`` (soccer_interfaces/Command) and drives the
+learner's robot with it (and ``cmd_vel`` only when ``use_cmd_vel`` is set). Two modes:
 
 - ``realtime``: a cycle every 0.1 s of wall-clock time (scaled by ``real_time_factor``), with
-  the newest command; without a command for ``command_timeout`` the robot stops.
+  the newest command; without a command for ``command_timeout`` the robot stops. World models
+  are stamped with the wall-clock time they are sent at, the time every node runs on then.
 - ``lockstep``: each cycle waits for the command that answers it (``Command.cycle``), so the
   graph runs as fast as it can and deterministically for a seed; after ``lockstep_timeout``
-  seconds without an answer it proceeds with a stop.
+  seconds without an answer it proceeds with a stop. World models are stamped with the
+  simulated time (s since the simulation began), which the graph runs on through ``/clock``.
 
 Commands that are NaN or infinite are rejected, commands beyond the robot's limits clamped, both
 counted and warned about at a throttled rate; neither reaches pymunk or crashes the node.
@@ -52,6 +54,9 @@ MODES = ('realtime', 'lockstep')
 ACK_TIMEOUT = 10.0
 """Wall-clock seconds the first cycle sent to a recorder waits for every reader to have it
 before the graph goes on regardless (a reader that never answers must not stall it)."""
+WALL_STAMP_STEP = 1e-3
+"""Realtime: seconds a world model's stamp at least follows the one before, so that stamps keep
+rising while the wall clock is set back."""
 _CHOICES = {'scenario': tuple(SCENARIOS), 'kicker': tuple(KICKERS), 'mode': MODES}
 
 
@@ -126,6 +131,7 @@ class SimNode(Node):
         to acknowledge it; None when not waiting."""
         self._answered = False
         """Lockstep: the current cycle's command came while its acknowledgement was awaited."""
+        self._last_wall_stamp = 0.0
 
         self._pub = self.create_publisher(WorldModel, WORLD_MODEL, STREAM_PUBLISHER_QOS)
         self._clock_pub = self.create_publisher(Clock, CLOCK, CLOCK_QOS)
@@ -251,6 +257,11 @@ class SimNode(Node):
 
     # --- cycles ---------------------------------------------------------------------------
 
+    def _wall_stamp(self) -> float:
+        """Realtime: the wall-clock time now (s since the epoch), rising even if it steps back."""
+        self._last_wall_stamp = max(time.time(), self._last_wall_stamp + WALL_STAMP_STEP)
+        return self._last_wall_stamp
+
     def _on_timer(self) -> None:
         """Realtime: run a cycle. Lockstep: proceed with a stop when the answer is overdue."""
         if self._mode == 'realtime' and not self._started:
@@ -340,6 +351,8 @@ class SimNode(Node):
             self._world.episode_timeout = self._episode_timeout
 
     def _publish(self, model: WorldModelData) -> None:
+        if self._mode == 'realtime':
+            model = replace(model, stamp=self._wall_stamp())
         self._pub.publish(world_model_to_msg(model, self._frame_id))
         self._clock_pub.publish(Clock(clock=seconds_to_time(model.stamp)))
         self._waiting_since = time.monotonic()

@@ -4,10 +4,10 @@
 is validated (every field within its bound, stamps rising, the followed source) and either
 rejected with a counted reason or turned into a ``WorldState`` — the ball filtered and, when it
 is out of view, remembered for a while; events (episode start, goals, timeout, source changed,
-end of a stale gap) raised; a source that went stale and comes back with earlier stamps is a
-new run of it (a restart), announced like a change of source; the learner's features
-computed by ``compute_features``. A silent input makes ``check_stale`` produce an invalid,
-stale state once.
+end of a stale gap) raised; a source that went stale and comes back with earlier stamps or
+earlier cycles is a new run of it (a restart), announced like a change of source; the
+learner's features computed by ``compute_features``. A silent input makes ``check_stale``
+produce an invalid, stale state once.
 """
 
 from __future__ import annotations
@@ -239,7 +239,7 @@ class WorldModelProcessor:
         self.other_sources: Counter = Counter()
         """World models seen from sources not followed, by source."""
         self.restarts = 0
-        """New runs of the followed source: back from silence with earlier stamps."""
+        """New runs of the followed source: back from silence with earlier stamps or cycles."""
         self._tracker = BallTracker(self.config)
         self._last: WorldModel | None = None
         self._last_time = -math.inf
@@ -271,16 +271,20 @@ class WorldModelProcessor:
             problem = Rejected(OTHER_SOURCE, f'{model.source!r} while following '
                                              f'{self.followed!r}')
         same_source = self._last is not None and self._last.source == model.source
+        gap = now - self._last_time > self.config.stale_timeout
         rerun = False
         if problem is None and same_source and model.stamp <= self._last.stamp:
-            # A source silent past the stale timeout that comes back with earlier stamps is a
-            # new run of it (a restarted simulator, a rebooted robot), not a clock going back.
-            # The same stamp again is the same world model sent again (lockstep resends it).
-            rerun = (model.stamp < self._last.stamp
-                     and now - self._last_time > self.config.stale_timeout)
+            # Earlier stamps after a silence: a new run of the source whose clock began again
+            # (a simulator in lockstep, a rebooted robot), not a clock going back. The same
+            # stamp again is the same world model sent again (lockstep resends it).
+            rerun = model.stamp < self._last.stamp and gap
             if not rerun:
                 problem = Rejected(STAMP_NOT_RISING,
                                    f'stamp {model.stamp:.3f} after {self._last.stamp:.3f}')
+        elif problem is None and same_source and gap:
+            # Rising stamps but the cycles counted from the start again: a new run of a source
+            # stamped with the wall clock (a simulator in realtime mode).
+            rerun = model.cycle < self._last.cycle
         if problem is not None:
             self.rejections[problem.reason] += 1
             return problem
