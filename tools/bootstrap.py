@@ -9,7 +9,9 @@ error; nothing later runs on a half-made environment.
 Steps:
   0. tools     check for cmake, a C/C++ compiler and make
   1. venv      create `.venv/` with the interpreter running this script
-  2. deps      `pip install -r requirements.lock` (every package pinned)
+  2. deps      `uv pip install -r requirements.lock` (every package pinned; uv's own pin from
+               the lock, installed with pip: uv downloads and unpacks in parallel, about ten
+               times quicker than pip)
   3. cmake     rewrite the build machine's paths baked into the ROS wheels' CMake exports
   4. build     `colcon build` of ros_ws/src and the node packages, installed into `.venv/`
   5. pth       put the symlinked (develop) packages on the venv's sys.path
@@ -145,6 +147,14 @@ def step_venv() -> bool:
     return True
 
 
+def lock_pin(name: str) -> str:
+    """The lock's pin of one package (``name==version``)."""
+    for line in LOCK.read_text().splitlines():
+        if line.split('==')[0].strip().lower() == name:
+            return line.strip()
+    raise StepError(f'deps: {LOCK.name} pins no {name}; run `make lock`')
+
+
 def step_deps(force: bool) -> bool:
     """Install the pinned dependencies when the lock changed. Returns True when it ran."""
     key = digest([LOCK])
@@ -154,7 +164,9 @@ def step_deps(force: bool) -> bool:
     clear_stamp('deps')
     clear_stamp('build')
     run('deps', [str(venv_python()), '-m', 'pip', 'install', '--disable-pip-version-check',
-                 '--progress-bar', 'off', '-q', '-r', str(LOCK)])
+                 '--progress-bar', 'off', '-q', lock_pin('uv')])
+    run('deps', [str(VENV / 'bin' / 'uv'), 'pip', 'install', '--quiet',
+                 '--python', str(venv_python()), '-r', str(LOCK)])
     write_stamp('deps', key)
     return True
 
@@ -244,7 +256,7 @@ def step_build(force: bool) -> bool:
         '--merge-install', '--symlink-install',
         '--event-handlers', 'console_direct-', 'summary+',
         '--cmake-args', f'-DPython3_EXECUTABLE={venv_python()}',
-        '-DPython3_FIND_VIRTUALENV=ONLY', '-DBUILD_TESTING=OFF',
+        '-DPython3_FIND_VIRTUALENV=ONLY', '-DBUILD_TESTING=OFF', '-DSOCCER_C_AND_PYTHON_ONLY=ON',
     ]
     run('build', cmd, env=build_env())
     write_stamp('build', key)
