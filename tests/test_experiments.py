@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from learner_node.decomposition import handcoded_choice_returns
 from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
@@ -31,7 +32,7 @@ from learner_node.experiments import (
 )
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.skills import run_skills
-from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig
+from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
 from learner_node.stats import (
     band,
@@ -132,6 +133,31 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
                        out=tmp_path / 'again')
     assert again['game']['all_learned']['values'] == summary['game']['all_learned'][
         'values'][1:]
+    executions = summary['game_executions']
+    assert set(executions) == set(summary['game'])
+    assert set(executions['only_shootGoal']) <= {'shootGoal'}
+    assert all(set(m) == {'per_episode', 'success_rate', 'cycles_to_success',
+                          'cycles_per_episode', 'stalled_failures', 'timeouts'}
+               for skills in executions.values() for m in skills.values())
+
+
+def test_the_game_under_the_handcoded_choice_tells_how_each_skills_executions_went() -> None:
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    returns, played = handcoded_choice_returns(World(seed=7), agent, (), 20)
+    assert len(returns) == 20
+    # The hand-coded approach, as measured in the game: it mostly gets the ball, mostly
+    # from close by, and every execution started is one of the 20 episodes' own.
+    approach = played['approachBall']
+    assert approach.success_rate > 0.75 and approach.cycles_to_success < 20
+    assert approach.per_episode * 20 == pytest.approx(round(approach.per_episode * 20))
+    assert approach.stalled_failures + approach.timeouts <= 1 - approach.success_rate + 1e-9
+    # The cycles of the ended executions fit into the episodes (600 cycles at most each).
+    assert 0 < sum(e.cycles_per_episode for e in played.values()) <= 600
+    # Untrained learned skills swapped in do worse at their job than the hand-coded ones.
+    _, learned = handcoded_choice_returns(World(seed=7), agent, ('approachBall',), 20)
+    assert set(learned) >= {'approachBall'}
+    assert learned['approachBall'].cycles_per_episode > approach.cycles_per_episode
 
 
 def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:

@@ -5,7 +5,9 @@ Two measures, each for learned (greedy, frozen) and hand-coded skills:
 - in each skill's own scenario: success rate, cycles to success and the speed driven;
 - in the static-goalkeeper game under the hand-coded player's choice of skill, made when the
   running skill ends (as the SMDP selector chooses): the return per episode, with every skill
-  hand-coded, every skill learned, or one learned skill swapped in among hand-coded ones.
+  hand-coded, every skill learned, or one learned skill swapped in among hand-coded ones; and
+  how each skill's executions went there (``GameExecutions``: how many, how many succeeded,
+  how long they took, how the others failed), which shows where a gap in the return comes from.
 
 With the choice fixed, a gap between learned and hand-coded returns is the skills' alone: it
 is what even a perfect selector could not make up.
@@ -13,6 +15,7 @@ is what even a perfect selector could not make up.
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Collection
 from dataclasses import asdict, dataclass
 
@@ -63,6 +66,53 @@ def scenario_stats(world: World, agent: HierarchicalAgent, name: str, executions
         executions=len(judged))
 
 
+@dataclass(frozen=True)
+class GameExecutions:
+    """One skill's executions in the game under the hand-coded choice."""
+
+    per_episode: float
+    """Executions started per episode."""
+    success_rate: float
+    """Share of the ended executions (not cut by the episode's end) that succeeded."""
+    cycles_to_success: float | None
+    """Mean actions of the successful executions (None when none succeeded)."""
+    cycles_per_episode: float
+    """Cycles spent in the skill per episode."""
+    stalled_failures: float
+    """Share of the ended executions that failed with the robot stalled."""
+    timeouts: float
+    """Share of the ended executions that ran out of their cycles."""
+
+
+class _Tally:
+    """Counts one skill's executions as they end (``GameExecutions`` once the games are over)."""
+
+    def __init__(self) -> None:
+        self.started = self.ended = self.stalled = self.timeouts = self.cycles = 0
+        self.success_cycles: list[int] = []
+
+    def end(self, runner: SkillRunner, f: Features) -> None:
+        """An execution ended on the features ``f`` it was judged by."""
+        p = runner.progress
+        self.ended += 1
+        self.cycles += p.cycles
+        if runner.skill.success(f, p):
+            self.success_cycles.append(p.cycles)
+        elif p.cycles >= runner.skill.max_cycles:
+            self.timeouts += 1
+        elif f.stalled:
+            self.stalled += 1
+
+    def summary(self, episodes: int) -> GameExecutions:
+        ended = max(self.ended, 1)
+        won = self.success_cycles
+        return GameExecutions(
+            per_episode=self.started / episodes, success_rate=len(won) / ended,
+            cycles_to_success=float(np.mean(won)) if won else None,
+            cycles_per_episode=self.cycles / episodes, stalled_failures=self.stalled / ended,
+            timeouts=self.timeouts / ended)
+
+
 class _ChosenSkill:
     """One execution under the hand-coded choice: the learned skill acts, or the hand-coded."""
 
@@ -91,14 +141,17 @@ class _ChosenSkill:
 
 
 def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Collection[str],
-                             episodes: int, scenario: str = 'goalkeeper') -> np.ndarray:
+                             episodes: int, scenario: str = 'goalkeeper'
+                             ) -> tuple[np.ndarray, dict[str, GameExecutions]]:
     """Returns per episode with the hand-coded choice and the ``learned`` skills swapped in.
 
-    The agent's skills should be frozen (``freeze``). Rewards are -1 a cycle (the paper's,
-    in which the skills' gap was first measured: not the selector's smaller step, which would
-    shrink every gap) and +-100 a goal.
+    Also each chosen skill's executions (``GameExecutions``). The agent's skills should be
+    frozen (``freeze``). Rewards are -1 a cycle (the paper's, in which the skills' gap was
+    first measured: not the selector's smaller step, which would shrink every gap) and +-100 a
+    goal.
     """
     returns = []
+    tallies: dict[str, _Tally] = defaultdict(_Tally)
     for _ in range(episodes):
         processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
         model = reset(world, scenario, world.done or EpisodeEnd.NONE)
@@ -107,8 +160,11 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
             f = perceive(processor, model).features
             command = running.step(f) if running is not None else None
             if command is None:
+                if running is not None:
+                    tallies[running.runner.skill.name].end(running.runner, f)
                 name = select_skill(f)
                 running = _ChosenSkill(agent.skills[name], name in learned, agent)
+                tallies[name].started += 1
                 command = running.start(f)
             if world.done is not None:
                 break
@@ -119,7 +175,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
         if running is not None:
             running.runner.abandon()
         returns.append(total)
-    return np.array(returns)
+    return np.array(returns), {name: t.summary(episodes) for name, t in tallies.items()}
 
 
 def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
@@ -143,7 +199,11 @@ def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
             for who in ('learned', 'handcoded')}
     variants = {'all_handcoded': (), 'all_learned': SKILL_NAMES,
                 **{f'only_{name}': (name,) for name in SKILL_NAMES}}
-    game = {variant: float(handcoded_choice_returns(World(config, seed=seed + 2000), agent,
-                                                     learned, episodes).mean())
-            for variant, learned in variants.items()}
-    return {'seed': seed, 'scenarios': scenarios, 'game': game}
+    game, executions = {}, {}
+    for variant, learned in variants.items():
+        returns, played = handcoded_choice_returns(World(config, seed=seed + 2000), agent,
+                                                   learned, episodes)
+        game[variant] = float(returns.mean())
+        executions[variant] = {name: asdict(played[name]) for name in SKILL_NAMES
+                               if name in played and (len(learned) != 1 or name in learned)}
+    return {'seed': seed, 'scenarios': scenarios, 'game': game, 'game_executions': executions}

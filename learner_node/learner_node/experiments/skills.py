@@ -2,8 +2,9 @@
 
 Per seed, ``decomposition.measure``: the skills pre-trained alone, then frozen, in their own
 scenarios (success rate, cycles to success, speed) and in the static-goalkeeper game under the
-hand-coded choice of skill (all hand-coded, all learned, each learned skill alone), each seed a
-job on the experiments' executor (local processes or Ray). Outputs in ``--out/skills/``:
+hand-coded choice of skill (all hand-coded, all learned, each learned skill alone) with how each
+skill's executions went there (``game_executions``), each seed a job on the experiments'
+executor (local processes or Ray). Outputs in ``--out/skills/``:
 ``seed<k>.json`` per seed as it ends (written by the driver, not the worker), ``summary.json``
 (the numbers with 95 % intervals over seeds, the issue's targets with their one-sided paired
 tests), ``skills.png``.
@@ -61,6 +62,24 @@ def _interval(values: list[float | None]) -> dict:
     return {'mean': i.mean, 'low': i.low, 'high': i.high, 'values': values}
 
 
+EXECUTION_MEASURES = ('per_episode', 'success_rate', 'cycles_to_success', 'cycles_per_episode',
+                      'stalled_failures', 'timeouts')
+"""What ``decomposition.GameExecutions`` reports of each skill's executions in the game."""
+
+
+def _game_executions(results: list[dict]) -> dict:
+    """Each variant's skill executions in the game, each measure over the seeds that had one."""
+    variants = results[0]['game_executions']
+    out: dict = {}
+    for variant in variants:
+        skills = sorted({name for r in results for name in r['game_executions'][variant]},
+                        key=SKILL_NAMES.index)
+        out[variant] = {name: {key: _interval([r['game_executions'][variant].get(name, {})
+                                               .get(key) for r in results])
+                               for key in EXECUTION_MEASURES} for name in skills}
+    return out
+
+
 def summarise(results: list[dict]) -> dict:
     """Means with intervals over seeds, and each target with its paired one-sided test."""
     game = {v: [r['game'][v] for r in results] for v in results[0]['game']}
@@ -95,6 +114,7 @@ def summarise(results: list[dict]) -> dict:
         target['holds'] = target['test']['holds']
     return {'experiment': 'skills', 'seeds': [r['seed'] for r in results],
             'game': {v: _interval(values) for v, values in game.items()},
+            'game_executions': _game_executions(results),
             'scenarios': scenarios, 'claims': targets,
             'task_seconds': {str(r['seed']): r['seconds'] for r in results}}
 
