@@ -91,12 +91,12 @@ class _Tally:
         self.started = self.ended = self.stalled = self.timeouts = self.cycles = 0
         self.success_cycles: list[int] = []
 
-    def end(self, runner: SkillRunner, f: Features) -> None:
-        """An execution ended on the features ``f`` it was judged by."""
+    def end(self, runner: SkillRunner, outcome: str, f: Features) -> None:
+        """An execution ended with ``outcome`` ('success' or 'failure') on the features ``f``."""
         p = runner.progress
         self.ended += 1
         self.cycles += p.cycles
-        if runner.skill.success(f, p):
+        if outcome == 'success':
             self.success_cycles.append(p.cycles)
         elif p.cycles >= runner.skill.max_cycles:
             self.timeouts += 1
@@ -119,6 +119,8 @@ class _ChosenSkill:
     def __init__(self, runner: SkillRunner, learned: bool, agent: HierarchicalAgent) -> None:
         self.runner, self.learned, self.robot = runner, learned, agent.config.robot
         self._kick = False
+        self.outcome = 'running'
+        """How the execution stands by the skill's terms: 'running', 'success' or 'failure'."""
 
     def start(self, f: Features) -> Command:
         if self.learned:
@@ -134,10 +136,10 @@ class _ChosenSkill:
     def step(self, f: Features) -> Command | None:
         """The next command, or None when the execution ended (judged by the skill's terms)."""
         if self.learned:
-            return self.runner.step(f)[0]
-        if self.runner.judge(f, self._kick) != 'running':
-            return None
-        return self._handcoded(f)
+            command, self.outcome = self.runner.step(f)
+            return command
+        self.outcome = self.runner.judge(f, self._kick)
+        return None if self.outcome != 'running' else self._handcoded(f)
 
 
 def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Collection[str],
@@ -161,7 +163,8 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
             command = running.step(f) if running is not None else None
             if command is None:
                 if running is not None:
-                    tallies[running.runner.skill.name].end(running.runner, f)
+                    tallies[running.runner.skill.name].end(running.runner,
+                                                           running.outcome, f)
                 name = select_skill(f)
                 running = _ChosenSkill(agent.skills[name], name in learned, agent)
                 tallies[name].started += 1
