@@ -19,7 +19,7 @@ import pytest
 from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import APPROACH_DIMS_FITTED
+from learner_node.skills import APPROACH_FITTED
 from learner_node.trainer import play_episode
 from sim_node.world import World
 
@@ -97,11 +97,11 @@ def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
 def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch
                                                                ) -> None:
-    path = tmp_path / 'v1.npz'
-    monkeypatch.setattr(checkpoint, 'VERSION', 1)
+    path = tmp_path / 'v3.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 3)
     save(HierarchicalAgent(), path)
     monkeypatch.undo()
-    with pytest.raises(CheckpointError, match=r'version 1, this learner reads version 3 .*'
+    with pytest.raises(CheckpointError, match=r'version 3, this learner reads version 4 .*'
                                               'pre-train again'):
         load(HierarchicalAgent(), path)
 
@@ -240,10 +240,10 @@ def test_a_checkpoint_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
 def test_a_checkpoint_learned_over_other_features_is_refused(tmp_path: Path) -> None:
     """Weights of the same shape over other tiles would load silently and act at random."""
     path = tmp_path / 'fitted.npz'
-    save(HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_FITTED),))),
+    save(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))),
          path)
     with pytest.raises(CheckpointError, match=r'approachBall was learned over the features '
                                               r"\[\['ball_dist', 0.0, 4.0, 16, False\]"):
         load(HierarchicalAgent(), path)
-    load(HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_FITTED),))),
+    load(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))),
          path)

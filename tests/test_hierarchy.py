@@ -11,6 +11,8 @@ from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import (
     APPROACH_DIMS,
     APPROACH_DIMS_FITTED,
+    APPROACH_FITTED,
+    DRIBBLE_TO_RANGE,
     FAILURE_REWARD,
     SKILL_NAMES,
     SKILLS,
@@ -170,9 +172,9 @@ def test_episode_counters_add_up_to_the_agent_totals() -> None:
     assert set(kicks) <= {'', 'shootGoal', 'shootAway'} and set(kicks) - {''}
 
 
-def test_a_configuration_replaces_a_skills_features_and_nothing_else() -> None:
-    """An ablation's variant changes one skill's features; the rest stays as skills.py says."""
-    agent = HierarchicalAgent(AgentConfig(skill_dims=(('approachBall', APPROACH_DIMS_FITTED),)))
+def test_a_configuration_replaces_a_skill_and_nothing_else() -> None:
+    """An ablation's variant changes one skill; the rest stays as skills.py says."""
+    agent = HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),)))
     assert agent.skills['approachBall'].skill.dims == APPROACH_DIMS_FITTED
     assert agent.skills['approachBall'].learner.coder.dims == APPROACH_DIMS_FITTED
     assert HierarchicalAgent().skills['approachBall'].skill.dims == APPROACH_DIMS
@@ -180,4 +182,22 @@ def test_a_configuration_replaces_a_skills_features_and_nothing_else() -> None:
         if name != 'approachBall':
             assert agent.skills[name].skill is SKILLS[name]
     with pytest.raises(ValueError, match='unknown skills: approach'):
-        AgentConfig(skill_dims=(('approach', APPROACH_DIMS),))
+        AgentConfig(skill_overrides=(('approach', APPROACH_FITTED),))
+    with pytest.raises(ValueError, match='other skills for: turnBall'):
+        AgentConfig(skill_overrides=(('turnBall', APPROACH_FITTED),))
+
+
+def test_a_replaced_skill_decides_where_it_applies_and_when_it_ends() -> None:
+    """The old dribbleBall ends in range unaimed; the adopted one only with the shot aimed."""
+    old = HierarchicalAgent(AgentConfig(skill_overrides=(('dribbleBall', DRIBBLE_TO_RANGE),)))
+    assert old.skills['dribbleBall'].skill.scenario == 'dribbleBallNear'
+    unaimed = Features(ball_in_fingers=True, goal_dist=2.5, goal_angle=0.5,
+                       goal_left_angle=0.6, goal_right_angle=0.4, v=0.3)
+    aimed = Features(ball_in_fingers=True, goal_dist=2.5, goal_angle=0.02,
+                     goal_left_angle=0.12, goal_right_angle=-0.08, v=0.3)
+    for f in (unaimed, aimed):
+        assert old.skills['dribbleBall'].judge(f, kicked=False) == 'success'
+    new = HierarchicalAgent().skills['dribbleBall']
+    new.reset_progress(unaimed)
+    assert new.judge(unaimed, kicked=False) == 'running'
+    assert new.judge(aimed, kicked=False) == 'success'

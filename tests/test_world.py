@@ -363,7 +363,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         assert world.episode_timeout == SCENARIOS[name].timeout
         if name == 'approachBall':
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
-        if name in {'turnBall', 'dribbleBall', 'shootGoal', 'shootAway'}:
+        if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootAway'}:
             assert model.ball_in_fingers
 
 

@@ -28,10 +28,12 @@ from learner_node.linear import LearningParams
 from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 3
+VERSION = 4
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over). 3: each skill's features are recorded and
-checked on load (``AgentConfig.skill_dims`` can change them)."""
+checked on load (``AgentConfig.skill_overrides`` can change them). 4: dribbleBall's goal is a
+shot position (aimed), and its scenario reaches 7.5 m: its values of version 3 mean something
+else."""
 
 
 _CONFIG_KEYS = ('learn_skills', 'learn_selection', 'random_selection', 'interrupt',

@@ -95,19 +95,22 @@ class AgentConfig:
     bootstrap_timeouts: bool = True
     """Learn the selector's step cut by a time limit towards the value where it was cut
     (a truncation); False: drop it unlearned (the old design)."""
-    skill_dims: tuple[tuple[str, tuple[Dimension, ...]], ...] = ()
-    """(skill, features) pairs that replace those skills' features of skills.py (ablations)."""
+    skill_overrides: tuple[tuple[str, Skill], ...] = ()
+    """(skill name, definition) pairs that replace those skills of skills.py (ablations: a
+    design tried or taken back, such as ``APPROACH_FITTED`` or ``DRIBBLE_TO_RANGE``)."""
     robot: RobotConfig = field(default_factory=RobotConfig)
 
     def __post_init__(self) -> None:
-        unknown = sorted({name for name, _ in self.skill_dims} - set(SKILL_NAMES))
+        unknown = sorted({name for name, _ in self.skill_overrides} - set(SKILL_NAMES))
         if unknown:
-            raise ValueError(f'skill_dims names unknown skills: {", ".join(unknown)}')
+            raise ValueError(f'skill_overrides names unknown skills: {", ".join(unknown)}')
+        misnamed = sorted(name for name, skill in self.skill_overrides if skill.name != name)
+        if misnamed:
+            raise ValueError(f'skill_overrides gives other skills for: {", ".join(misnamed)}')
 
     def skill(self, name: str) -> Skill:
-        """A skill's definition under this configuration (its features replaced if asked)."""
-        dims = dict(self.skill_dims).get(name)
-        return SKILLS[name] if dims is None else replace(SKILLS[name], dims=dims)
+        """A skill's definition under this configuration (replaced if asked)."""
+        return dict(self.skill_overrides).get(name, SKILLS[name])
 
 
 class SkillRunner:
@@ -253,7 +256,7 @@ class HierarchicalAgent:
         return [float(getattr(f, d.name)) for d in SELECTOR_DIMS]
 
     def _allowed(self, f: Features) -> list[bool]:
-        return [SKILLS[name].applicable(f) for name in SKILL_NAMES]
+        return [self.skills[name].skill.applicable(f) for name in SKILL_NAMES]
 
     def _begin_skill(self, option: int, f: Features, allowed: list[bool]) -> Command:
         if self.config.random_selection:

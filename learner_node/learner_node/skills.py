@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from learner_node.tilecoding import Dimension
 from sim_node.handcoded import SKILLS as HANDCODED
@@ -115,9 +115,9 @@ SHOOT_DISTANCE = 4.0
 """shootGoal applies with the ball held this close to the goal's centre, metres (beyond it a
 normal kick dies before the goal line)."""
 SHOOTING_RANGE = 3.0
-"""dribbleBall's goal: the ball held this close to the goal's centre, metres."""
+"""dribbleBall's goal: the ball held this close to the goal's centre (and aimed), metres."""
 AIMED = math.radians(10.0)
-"""turnBall's goal: the aim angle within this, radians."""
+"""turnBall's goal, and dribbleBall's: the aim angle within this, radians."""
 STOPPED = 0.3
 """A released ball slower than this (m/s) has come to rest: its shot or clearance is decided."""
 HANDOVER_SPEED = 0.6
@@ -176,6 +176,20 @@ def _in_dribble_domain(f: Features) -> bool:
     return f.ball_in_fingers and f.goal_dist >= SHOOTING_RANGE
 
 
+def _in_shooting_range(f: Features, p: Progress) -> bool:
+    """Held in shooting range, slow enough to hand over: the old dribbleBall goal, unaimed."""
+    return f.ball_in_fingers and f.goal_dist < SHOOTING_RANGE and f.v <= HANDOVER_SPEED
+
+
+def _shot_position(f: Features, p: Progress) -> bool:
+    """The natural goal of dribbleBall: a shot position, in range with the ball aimed.
+
+    Unaimed, the learned dribble handed over 20 degrees off on average (the hand-coded one 4),
+    and the shots from there failed twice as often.
+    """
+    return _in_shooting_range(f, p) and abs(aim_angle(f)) < AIMED
+
+
 def _in_turn_domain(f: Features) -> bool:
     return f.ball_in_fingers and abs(aim_angle(f)) >= AIMED
 
@@ -224,8 +238,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
                           Dimension('aim_angle', -PI, PI, 12, wrap=True), _DRIBBLE_OMEGA),
           v_levels=(0.3, 0.6, 0.8), omega_levels=(-0.3, -0.1, 0.0, 0.1, 0.3), kick=False,
           applicable=_in_dribble_domain,
-          success=lambda f, p: (f.ball_in_fingers and f.goal_dist < SHOOTING_RANGE
-                                and f.v <= HANDOVER_SPEED),
+          success=_shot_position,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='dribbleBall', max_cycles=150),
     Skill('shootGoal', (Dimension('aim_angle', -0.6, 0.6, 24),
@@ -253,3 +266,9 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)
+APPROACH_FITTED = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_FITTED)
+"""approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
+DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
+                           scenario='dribbleBallNear')
+"""The dribbleBall before it had to hand over a shot position: done in range, aimed or not,
+pre-trained from 3.5-6.5 m (the ablation's ``dribble_to_range`` plays it)."""

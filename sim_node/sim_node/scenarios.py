@@ -136,14 +136,32 @@ def turn_ball(world: World) -> None:
     _ball_with_learner(world, (-2.0, 2.5), heading)
 
 
-def dribble_ball(world: World) -> None:
-    """Ball between the fingers, 3.5 to 6.5 m from the goal, facing it within 30 degrees.
+DRIBBLE_X = (-3.0, 1.0)
+"""Where dribbleBall's scenario starts (field x, m): 3.5 to 7.5 m from the goal on its axis.
+Under the hand-coded choice the game hands dribbleBall over 3.2 to 7.9 m out (5th to 95th
+percentile, 800 executions), a quarter of them beyond 6.5 m."""
+DRIBBLE_X_NEAR = (-2.0, 1.0)
+"""The scenario's start before it covered the game's far hand-overs (3.5 to 6.5 m)."""
 
-    The target is shooting distance (3 m) of the goal; the robot may still be under way.
-    """
+
+def _dribble(world: World, x_range: tuple[float, float]) -> None:
     def heading(x: float, y: float) -> float:
         return _goal_angle(world, x, y) + _uniform(world, -math.pi / 6, math.pi / 6)
-    _ball_with_learner(world, (-2.0, 1.0), heading, ARRIVAL_SPEED)
+    _ball_with_learner(world, x_range, heading, ARRIVAL_SPEED)
+
+
+def dribble_ball(world: World) -> None:
+    """Ball between the fingers, 3.5 to 7.5 m from the goal, facing it within 30 degrees.
+
+    The target is a shot position: shooting distance (3 m) of the goal, aimed; the robot may
+    still be under way.
+    """
+    _dribble(world, DRIBBLE_X)
+
+
+def dribble_ball_near(world: World) -> None:
+    """The old scenario of dribbleBall, 3.5 to 6.5 m from the goal (the ablation's)."""
+    _dribble(world, DRIBBLE_X_NEAR)
 
 
 SHOT_DISTANCE = (1.5, 4.0)
@@ -223,7 +241,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('approachBall', 'approach a still ball in view', 20.0, approach_ball),
     Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
     Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
-    Scenario('dribbleBall', 'dribble the ball to shooting distance', 25.0, dribble_ball),
+    Scenario('dribbleBall', 'dribble the ball to a shot position', 25.0, dribble_ball),
+    Scenario('dribbleBallNear', 'dribble the ball from at most 6.5 m (the old scenario)', 25.0,
+             dribble_ball_near),
     Scenario('shootGoal', 'shoot past a static goalkeeper', 15.0, shoot_goal),
     Scenario('shootAway', 'clear the ball away from the own goal', 15.0, shoot_away),
     Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 from learner_node.driver import EpisodeSummary
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
-from learner_node.skills import APPROACH_DIMS_FITTED, SKILL_NAMES
+from learner_node.skills import APPROACH_FITTED, DRIBBLE_TO_RANGE, SKILL_NAMES
 from learner_node.trainer import pretrain, train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import HandCodedPlayer
@@ -138,9 +138,11 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'paper_step_reward': Setting('goalkeeper', AgentConfig(selection_step_reward=-1.0)),
         'old_selector': Setting('goalkeeper', AgentConfig(
             selector_groups=None, bootstrap_timeouts=False, selection_step_reward=-1.0)),
+        'dribble_to_range': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('dribbleBall', DRIBBLE_TO_RANGE),))),
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
-            skill_dims=(('approachBall', APPROACH_DIMS_FITTED),))),
+            skill_overrides=(('approachBall', APPROACH_FITTED),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
