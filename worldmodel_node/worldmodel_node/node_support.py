@@ -12,6 +12,7 @@ arguments it does not know, and turns a parameter override that does not fit
 
 from __future__ import annotations
 
+import faulthandler
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -144,6 +145,9 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         print(f'{program}: unknown arguments {" ".join(own)} (parameters go after --ros-args '
               '-p name:=value; see --help)', file=sys.stderr)
         return USAGE_ERROR
+    # A crash in native code (Fast DDS, pymunk, the Foxglove SDK) prints every thread's Python
+    # stack before the process dies, so that a segfault in a test's output says where it was.
+    faulthandler.enable()
     rclpy.init(args=args)
     node = None
     # Made before the node, which says it is ready: a Ctrl-C inside an executor's construction

@@ -90,8 +90,9 @@ class FoxgloveBridge(Node):
         except (InvalidTopicNameException, ValueError, BridgeError) as exc:
             raise SystemExit(f'{NAME}: {exc}') from None
         self._subscriber = ExitStack()
-        self.recorder = Recorder(self._subscriber.enter_context(cli_node()),
-                                 FoxgloveChannels(context), selection)
+        self._channels = FoxgloveChannels(context)
+        self.recorder = Recorder(self._subscriber.enter_context(cli_node()), self._channels,
+                                 selection)
         wanted = ', '.join(selection.topics) if topics else 'every topic'
         self.get_logger().info(f'serving {websocket_url(address, self._server.port)}: '
                                f'{wanted}')
@@ -130,7 +131,11 @@ class FoxgloveBridge(Node):
         return not self.recorder.all_requested_subscribed
 
     def destroy_node(self) -> None:
-        """Stop forwarding and the server (its clients are disconnected), then the node."""
+        """Stop forwarding and the server (its clients are disconnected), then the node.
+
+        Every SDK object is closed here, not left to the interpreter's exit: the SDK's threads
+        outlive Python's teardown, and nothing of theirs should be dropped during it.
+        """
         self._stop.set()
         self._forwarder.join()
         stopping = threading.Thread(target=self._server.stop, name='server stop', daemon=True)
@@ -139,8 +144,10 @@ class FoxgloveBridge(Node):
         if stopping.is_alive():
             self.get_logger().warning('a client takes nothing, not even the closing of its '
                                       'connection; not waiting for it')
+        self._channels.close()
         self._subscriber.close()
         super().destroy_node()
+        self.get_logger().info('stopped')
 
 
 def main(args: list[str] | None = None) -> int:

@@ -90,3 +90,9 @@ class FoxgloveChannels:
         """Send one serialized message to the clients subscribed to its channel."""
         self._channels[channel].log(data, log_time=log_time)
 
+    def close(self) -> None:
+        """Close every channel, so that none is left for the interpreter's exit to drop."""
+        for channel in self._channels:
+            channel.close()
+        self._channels.clear()
+
