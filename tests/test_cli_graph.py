@@ -16,6 +16,7 @@ ros2cli's tests retry (``retry_on_failure``).
 from __future__ import annotations
 
 import re
+import signal
 import subprocess
 import threading
 from collections.abc import Callable, Iterator
@@ -88,13 +89,23 @@ def graph(ros_domain: int) -> Iterator[InTestGraph]:
 
 def ros2_all(env: dict[str, str], *commands: tuple[str, ...],
              timeout: float = 60.0) -> list[subprocess.CompletedProcess]:
-    """Run several ros2 commands at once (they mostly wait on the graph); every one ends."""
+    """Run several ros2 commands at once (they mostly wait on the graph); every one ends.
+
+    One that does not end in ``timeout`` seconds fails the test with its output and, aborted,
+    the Python stack of each of its threads (the verbs enable faulthandler).
+    """
     procs = [subprocess.Popen([ROS2, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env=env, cwd='/') for argv in commands]
     try:
         results = []
         for proc in procs:
-            out, err = proc.communicate(timeout=timeout)
+            try:
+                out, err = proc.communicate(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGABRT)
+                out, err = proc.communicate(timeout=10.0)
+                pytest.fail(f'{" ".join(proc.args[1:])} did not end in {timeout:.0f} s\n'
+                            f'stdout:\n{out}\nstderr:\n{err}')
             results.append(subprocess.CompletedProcess(proc.args, proc.returncode, out, err))
         return results
     finally:

@@ -10,6 +10,7 @@ over to that one, unless ``SOCCER_ROS2_SUBSET=1`` asks for this subset.
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import os
 import signal
 import sys
@@ -121,6 +122,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.command_parsers[args.command].print_help()
         return 0
     ament.apply_graph_defaults(os.environ)
+    faulthandler.enable()  # a native crash, or a SIGABRT to a hung verb, prints every stack
     try:
         return found[args.command].main(args)
     except (CliError, NameValidationException) as exc:
