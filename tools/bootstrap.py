@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -149,8 +150,16 @@ def step_venv() -> bool:
                          f'{sys.version.split()[0]} ({sys.executable})')
     print(f'[setup] venv: creating {VENV.relative_to(ROOT)} with {sys.executable}', flush=True)
     shutil.rmtree(VENV, ignore_errors=True)
-    run('venv', [sys.executable, '-m', 'venv', str(VENV)])
+    # Without pip when this interpreter has one to lend (ensurepip takes 8 s of the set-up):
+    # only uv is installed with pip, and uv installs everything else.
+    without_pip = ['--without-pip'] if host_pip() else []
+    run('venv', [sys.executable, '-m', 'venv', *without_pip, str(VENV)])
     return True
+
+
+def host_pip() -> bool:
+    """Whether the interpreter running this script has pip (which can install into the venv)."""
+    return importlib.util.find_spec('pip') is not None
 
 
 def lock_pin(name: str) -> str:
@@ -169,8 +178,11 @@ def step_deps(force: bool) -> bool:
     print('[setup] deps: installing requirements.lock', flush=True)
     clear_stamp('deps')
     clear_stamp('build')
-    run('deps', [str(venv_python()), '-m', 'pip', 'install', '--disable-pip-version-check',
-                 '--progress-bar', 'off', '-q', lock_pin('uv')])
+    # The venv's own pip when it has one, else this interpreter's, pointed at the venv.
+    pip = ([str(venv_python()), '-m', 'pip'] if (VENV / 'bin' / 'pip').exists()
+           else [sys.executable, '-m', 'pip', '--python', str(venv_python())])
+    run('deps', [*pip, 'install', '--disable-pip-version-check', '--progress-bar', 'off', '-q',
+                 lock_pin('uv')])
     run('deps', [str(VENV / 'bin' / 'uv'), 'pip', 'install', '--quiet',
                  '--python', str(venv_python()), '-r', str(LOCK)])
     write_stamp('deps', key)
@@ -304,7 +316,10 @@ def step_build(force: bool) -> bool:
     commands = {'interfaces': colcon_build('interfaces', ['--packages-select', *interfaces]),
                 'python': colcon_build('python', ['--packages-ignore', *interfaces])}
     try:
-        running = {name: subprocess.Popen(cmd, cwd=ROOT, env=env)
+        # The Python packages fill the gaps the interfaces' chain of generators leaves: that
+        # chain is the build's critical path, so it gets the cores first.
+        running = {name: subprocess.Popen(['nice', '-n', '10', *cmd] if name == 'python'
+                                          else cmd, cwd=ROOT, env=env)
                    for name, cmd in commands.items()}
     except OSError as exc:
         raise StepError(f'build: cannot run colcon: {exc}') from exc
