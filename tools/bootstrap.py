@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import importlib.metadata
 import importlib.util
 import json
 import os
@@ -158,8 +159,11 @@ def step_venv() -> bool:
 
 
 def host_pip() -> bool:
-    """Whether the interpreter running this script has pip (which can install into the venv)."""
-    return importlib.util.find_spec('pip') is not None
+    """Whether this script's interpreter has a pip that installs elsewhere (22.3's --python)."""
+    if importlib.util.find_spec('pip') is None:
+        return False
+    release = re.match(r'(\d+)\.(\d+)', importlib.metadata.version('pip'))
+    return release is not None and (int(release[1]), int(release[2])) >= (22, 3)
 
 
 def lock_pin(name: str) -> str:
