@@ -182,6 +182,8 @@ def test_ctrl_c_or_sigterm_while_forwarding_end_it_cleanly(
         bridge.signal(sig)
         assert wait_until(lambda b=bridge: b.poll() is not None, WAIT), bridge.output()
         assert bridge.poll() == 0, bridge.output()
+        # Its shutdown ran to the end (channels closed, node destroyed), without a traceback.
+        assert wait_until(lambda b=bridge: 'stopped' in b.output(), WAIT), bridge.output()
         assert 'Traceback' not in bridge.output(), bridge.output()
         client.close()
 
