@@ -77,6 +77,8 @@ if __name__ == '__main__':
 '''
 
 T = TypeVar('T')
+MAKE_JOBS = re.compile(r'(?:^|\s)-?[jl](?:\s*\d+|\s|$)|--(?:jobs|load-average)')
+"""A job count or load limit in MAKEFLAGS (colcon's test, which then adds none of its own)."""
 
 
 class StepError(Exception):
@@ -271,14 +273,18 @@ def build_env() -> dict[str, str]:
 
     make runs as many jobs as there are cores whatever the load: colcon's default adds
     ``-l<cores>``, which on a busy machine (or right after uv's parallel unpacking) ran the
-    interfaces' build one job at a time, 72 s instead of 54 s here.
+    interfaces' build one job at a time, 72 s instead of 54 s here. colcon adds nothing when
+    MAKEFLAGS already holds a job count or a load limit (the user's own, kept); ``make setup``
+    hands down an empty MAKEFLAGS.
     """
     env = dict(os.environ)
     env['VIRTUAL_ENV'] = str(VENV)
     env['PATH'] = f'{VENV / "bin"}{os.pathsep}{env.get("PATH", "")}'
     env['AMENT_PREFIX_PATH'] = str(VENV)
     env['CMAKE_PREFIX_PATH'] = str(VENV)
-    env.setdefault('MAKEFLAGS', f'-j{os.cpu_count() or 1}')
+    flags = env.get('MAKEFLAGS', '')
+    if not MAKE_JOBS.search(flags):
+        env['MAKEFLAGS'] = f'{flags} -j{os.cpu_count() or 1}'.strip()
     env.pop('PYTHONPATH', None)
     return env
 
