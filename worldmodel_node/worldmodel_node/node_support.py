@@ -146,8 +146,8 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
               '-p name:=value; see --help)', file=sys.stderr)
         return USAGE_ERROR
     # A crash in native code (Fast DDS, pymunk, the Foxglove SDK) prints every thread's Python
-    # stack before the process dies, so that a segfault in a test's output says where it was.
-    faulthandler.enable()
+    # stack into the process's stderr before it dies, so that a segfault says where it was.
+    faulthandler.enable(file=sys.__stderr__)
     rclpy.init(args=args)
     node = None
     # Made before the node, which says it is ready: a Ctrl-C inside an executor's construction

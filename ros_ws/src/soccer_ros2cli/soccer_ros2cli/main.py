@@ -122,7 +122,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.command_parsers[args.command].print_help()
         return 0
     ament.apply_graph_defaults(os.environ)
-    faulthandler.enable()  # a native crash, or a SIGABRT to a hung verb, prints every stack
+    # A native crash, or a SIGABRT to a hung verb, prints every thread's stack into the
+    # process's own stderr (sys.stderr may be a test's capture, with no file behind it).
+    faulthandler.enable(file=sys.__stderr__)
     try:
         return found[args.command].main(args)
     except (CliError, NameValidationException) as exc:
