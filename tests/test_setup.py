@@ -80,22 +80,3 @@ def test_a_failing_step_stops_with_its_own_error(fresh_clone: Path) -> None:
     assert 'not_a_type' in result.stdout + result.stderr
     assert '[setup] ros2:' not in result.stdout
 
-
-@pytest.mark.parametrize(('given', 'handed_down'), [
-    (None, f'-j{os.cpu_count()}'),
-    ('', f'-j{os.cpu_count()}'),  # what `make setup` passes on
-    ('s', f's -j{os.cpu_count()}'),  # `make -s setup`
-    (' -j4 --jobserver-auth=fifo:/tmp/x', ' -j4 --jobserver-auth=fifo:/tmp/x'),
-    ('-l3', '-l3'),
-    ('--jobs=3', '--jobs=3'),
-])
-def test_make_runs_a_job_per_core_without_a_load_limit_unless_told(
-        given: str | None, handed_down: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Make gets a job per core and no load limit, unless MAKEFLAGS already sets either."""
-    monkeypatch.syspath_prepend(str(ROOT / 'tools'))
-    import bootstrap
-    if given is None:
-        monkeypatch.delenv('MAKEFLAGS', raising=False)
-    else:
-        monkeypatch.setenv('MAKEFLAGS', given)
-    assert bootstrap.build_env()['MAKEFLAGS'] == handed_down

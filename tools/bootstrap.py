@@ -77,8 +77,6 @@ if __name__ == '__main__':
 '''
 
 T = TypeVar('T')
-MAKE_JOBS = re.compile(r'(?:^|\s)-?[jl](?:\s*\d+|\s|$)|--(?:jobs|load-average)')
-"""A job count or load limit in MAKEFLAGS (colcon's test, which then adds none of its own)."""
 
 
 class StepError(Exception):
@@ -271,20 +269,15 @@ def cmake_packages() -> list[str]:
 def build_env() -> dict[str, str]:
     """Environment for colcon: the venv first on PATH and as the ament/CMake prefix.
 
-    make runs as many jobs as there are cores whatever the load: colcon's default adds
-    ``-l<cores>``, which on a busy machine (or right after uv's parallel unpacking) ran the
-    interfaces' build one job at a time, 72 s instead of 54 s here. colcon adds nothing when
-    MAKEFLAGS already holds a job count or a load limit (the user's own, kept); ``make setup``
-    hands down an empty MAKEFLAGS.
+    colcon's make arguments are kept: ``-j<cores> -l<cores>``. Without the load limit make
+    took every core beside the niced Python packages, which then finished 35 s after the
+    interfaces (``make setup`` from nothing in 134 s, once, against 85-96 s with it).
     """
     env = dict(os.environ)
     env['VIRTUAL_ENV'] = str(VENV)
     env['PATH'] = f'{VENV / "bin"}{os.pathsep}{env.get("PATH", "")}'
     env['AMENT_PREFIX_PATH'] = str(VENV)
     env['CMAKE_PREFIX_PATH'] = str(VENV)
-    flags = env.get('MAKEFLAGS', '')
-    if not MAKE_JOBS.search(flags):
-        env['MAKEFLAGS'] = f'{flags} -j{os.cpu_count() or 1}'.strip()
     env.pop('PYTHONPATH', None)
     return env
 
