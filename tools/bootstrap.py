@@ -269,9 +269,8 @@ def cmake_packages() -> list[str]:
 def build_env() -> dict[str, str]:
     """Environment for colcon: the venv first on PATH and as the ament/CMake prefix.
 
-    colcon's make arguments are kept: ``-j<cores> -l<cores>``. Without the load limit make
-    took every core beside the niced Python packages, which then finished 35 s after the
-    interfaces (``make setup`` from nothing in 134 s, once, against 85-96 s with it).
+    colcon's make arguments are kept, ``-j<cores> -l<cores>``: the set-up times in the README
+    were measured with them (``make setup`` hands colcon an empty MAKEFLAGS).
     """
     env = dict(os.environ)
     env['VIRTUAL_ENV'] = str(VENV)
