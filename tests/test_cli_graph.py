@@ -92,8 +92,9 @@ def ros2_all(env: dict[str, str], *commands: tuple[str, ...],
     """Run several ros2 commands at once (they mostly wait on the graph); every one ends.
 
     One that does not end in ``timeout`` seconds fails the test with its output and, aborted,
-    the Python stack of each of its threads (the verbs enable faulthandler).
+    the Python stack of each of its threads (faulthandler, enabled for these commands).
     """
+    env = {**env, 'PYTHONFAULTHANDLER': '1'}
     procs = [subprocess.Popen([ROS2, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env=env, cwd='/') for argv in commands]
     try:
@@ -227,7 +228,9 @@ def test_a_service_call_repeats_at_its_rate(graph: InTestGraph, spawn: Callable[
     assert wait_until(lambda: matches(expected, without_waiting(caller.output()), strict=False),
                       30.0), caller.output()
     assert caller.poll() is None  # still calling: -r repeats until interrupted
-    assert caller.stop() == 2  # Ctrl-C: ros2cli's main returns signal.SIGINT
+    # Ctrl-C: ros2cli's main returns signal.SIGINT. Its shutdown (the node, DDS) took more than
+    # the default 5 s twice in CI on a loaded machine; it is given the test's own wait.
+    assert caller.stop(timeout=30.0) == 2
 
 
 # --- ros2 node --------------------------------------------------------------------------------

@@ -10,7 +10,6 @@ over to that one, unless ``SOCCER_ROS2_SUBSET=1`` asks for this subset.
 from __future__ import annotations
 
 import argparse
-import faulthandler
 import os
 import signal
 import sys
@@ -122,9 +121,6 @@ def main(argv: list[str] | None = None) -> int:
         parser.command_parsers[args.command].print_help()
         return 0
     ament.apply_graph_defaults(os.environ)
-    # A native crash, or a SIGABRT to a hung verb, prints every thread's stack into the
-    # process's own stderr (sys.stderr may be a test's capture, with no file behind it).
-    faulthandler.enable(file=sys.__stderr__)
     try:
         return found[args.command].main(args)
     except (CliError, NameValidationException) as exc:
