@@ -13,7 +13,8 @@ Steps:
                the lock, installed with pip: uv downloads and unpacks in parallel, about ten
                times quicker than pip)
   3. cmake     rewrite the build machine's paths baked into the ROS wheels' CMake exports
-  4. build     `colcon build` of ros_ws/src and the node packages, installed into `.venv/`
+  4. build     `colcon build` of ros_ws/src and the node packages, installed into `.venv/`:
+               the interfaces and the Python packages in two runs at once
   5. pth       put the symlinked (develop) packages on the venv's sys.path
   6. ros2      install the project's `ros2` command as `.venv/bin/ros2`
   7. check     import rclpy, every message package and every project package
@@ -23,6 +24,8 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import importlib.metadata
+import importlib.util
 import json
 import os
 import re
@@ -30,7 +33,10 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
+from xml.etree import ElementTree
 
 ROOT = Path(__file__).resolve().parent.parent
 VENV = ROOT / '.venv'
@@ -69,6 +75,8 @@ from soccer_ros2cli.main import main
 if __name__ == '__main__':
     sys.exit(main())
 '''
+
+T = TypeVar('T')
 
 
 class StepError(Exception):
@@ -143,8 +151,19 @@ def step_venv() -> bool:
                          f'{sys.version.split()[0]} ({sys.executable})')
     print(f'[setup] venv: creating {VENV.relative_to(ROOT)} with {sys.executable}', flush=True)
     shutil.rmtree(VENV, ignore_errors=True)
-    run('venv', [sys.executable, '-m', 'venv', str(VENV)])
+    # Without pip when this interpreter has one to lend (ensurepip takes 8 s of the set-up):
+    # only uv is installed with pip, and uv installs everything else.
+    without_pip = ['--without-pip'] if host_pip() else []
+    run('venv', [sys.executable, '-m', 'venv', *without_pip, str(VENV)])
     return True
+
+
+def host_pip() -> bool:
+    """Whether this script's interpreter has a pip that installs elsewhere (22.3's --python)."""
+    if importlib.util.find_spec('pip') is None:
+        return False
+    release = re.match(r'(\d+)\.(\d+)', importlib.metadata.version('pip'))
+    return release is not None and (int(release[1]), int(release[2])) >= (22, 3)
 
 
 def lock_pin(name: str) -> str:
@@ -163,8 +182,11 @@ def step_deps(force: bool) -> bool:
     print('[setup] deps: installing requirements.lock', flush=True)
     clear_stamp('deps')
     clear_stamp('build')
-    run('deps', [str(venv_python()), '-m', 'pip', 'install', '--disable-pip-version-check',
-                 '--progress-bar', 'off', '-q', lock_pin('uv')])
+    # The venv's own pip when it has one, else this interpreter's, pointed at the venv.
+    pip = ([str(venv_python()), '-m', 'pip'] if (VENV / 'bin' / 'pip').exists()
+           else [sys.executable, '-m', 'pip', '--python', str(venv_python())])
+    run('deps', [*pip, 'install', '--disable-pip-version-check', '--progress-bar', 'off', '-q',
+                 lock_pin('uv')])
     run('deps', [str(VENV / 'bin' / 'uv'), 'pip', 'install', '--quiet',
                  '--python', str(venv_python()), '-r', str(LOCK)])
     write_stamp('deps', key)
@@ -214,21 +236,42 @@ def step_cmake() -> int:
     return changed
 
 
+def manifests() -> list[Path]:
+    """The package.xml of every package colcon builds (none under build/, install/, log/)."""
+    found = []
+    for base in PACKAGE_PATHS:
+        for manifest in base.rglob('package.xml'):
+            if not any(part in {'build', 'install', 'log'}
+                       for part in manifest.parent.relative_to(ROOT).parts):
+                found.append(manifest)
+    return sorted(found)
+
+
 def build_inputs() -> list[Path]:
     """Every file whose change needs a new colcon build."""
     files: set[Path] = set()
-    for base in PACKAGE_PATHS:
-        for manifest in base.rglob('package.xml'):
-            pkg = manifest.parent
-            if any(part in {'build', 'install', 'log'} for part in pkg.relative_to(ROOT).parts):
-                continue
-            for pattern in BUILD_INPUT_PATTERNS:
-                files.update(p for p in pkg.glob(pattern) if p.is_file())
+    for manifest in manifests():
+        for pattern in BUILD_INPUT_PATTERNS:
+            files.update(p for p in manifest.parent.glob(pattern) if p.is_file())
     return sorted(files)
 
 
+def cmake_packages() -> list[str]:
+    """Names of the packages built with CMake (the interfaces); the others are ament_python."""
+    names = []
+    for manifest in manifests():
+        root = ElementTree.parse(manifest).getroot()
+        if root.findtext('export/build_type', 'ament_cmake').strip() != 'ament_python':
+            names.append(root.findtext('name').strip())
+    return sorted(names)
+
+
 def build_env() -> dict[str, str]:
-    """Environment for colcon: the venv first on PATH and as the ament/CMake prefix."""
+    """Environment for colcon: the venv first on PATH and as the ament/CMake prefix.
+
+    colcon's make arguments are kept, ``-j<cores> -l<cores>``: the set-up times in the README
+    were measured with them (``make setup`` hands colcon an empty MAKEFLAGS).
+    """
     env = dict(os.environ)
     env['VIRTUAL_ENV'] = str(VENV)
     env['PATH'] = f'{VENV / "bin"}{os.pathsep}{env.get("PATH", "")}'
@@ -238,27 +281,55 @@ def build_env() -> dict[str, str]:
     return env
 
 
-def step_build(force: bool) -> bool:
-    """colcon-build every package into the venv prefix. Returns True when it ran."""
-    inputs = build_inputs()
-    key = digest([*inputs, LOCK], extra=str(VENV))
-    # The symlinked packages point into the build directory: without it, build again.
-    if not force and stamp_matches('build', key) and (WORKSPACE / 'build').is_dir():
-        return False
-    print(f'[setup] build: colcon build of {len(PACKAGE_PATHS)} package paths into '
-          f'{VENV.relative_to(ROOT)}', flush=True)
-    clear_stamp('build')
-    cmd = [
-        str(VENV / 'bin' / 'colcon'), '--log-base', str(WORKSPACE / 'log'), 'build',
+def colcon_build(log_name: str, selection: list[str]) -> list[str]:
+    """The colcon build command of some of the packages, logged under ros_ws/log/<log_name>."""
+    return [
+        str(VENV / 'bin' / 'colcon'), '--log-base', str(WORKSPACE / 'log' / log_name), 'build',
         '--base-paths', *map(str, PACKAGE_PATHS),
         '--build-base', str(WORKSPACE / 'build'),
         '--install-base', str(VENV),
         '--merge-install', '--symlink-install',
         '--event-handlers', 'console_direct-', 'summary+',
+        *selection,
         '--cmake-args', f'-DPython3_EXECUTABLE={venv_python()}',
         '-DPython3_FIND_VIRTUALENV=ONLY', '-DBUILD_TESTING=OFF', '-DSOCCER_C_AND_PYTHON_ONLY=ON',
     ]
-    run('build', cmd, env=build_env())
+
+
+def step_build(force: bool) -> bool:
+    """colcon-build every package into the venv prefix. Returns True when it ran.
+
+    Two colcon runs at once: the CMake packages (the interfaces, most of the time), and the
+    ament_python ones without them. A Python package's install (``setup.py develop``) needs
+    nothing of the interfaces, but one colcon run would wait for them, since they are its
+    packages' run dependencies: 27 s more after the interfaces' 60 s here.
+    """
+    inputs = build_inputs()
+    key = digest([*inputs, LOCK], extra=str(VENV))
+    # The symlinked packages point into the build directory: without it, build again.
+    if not force and stamp_matches('build', key) and (WORKSPACE / 'build').is_dir():
+        return False
+    interfaces = cmake_packages()
+    print(f'[setup] build: colcon build of {len(PACKAGE_PATHS)} package paths into '
+          f'{VENV.relative_to(ROOT)} ({", ".join(interfaces)} beside the Python packages)',
+          flush=True)
+    clear_stamp('build')
+    env = build_env()
+    commands = {'interfaces': colcon_build('interfaces', ['--packages-select', *interfaces]),
+                'python': colcon_build('python', ['--packages-ignore', *interfaces])}
+    try:
+        # The Python packages fill the gaps the interfaces' chain of generators leaves: that
+        # chain is the build's critical path, so it gets the cores first.
+        running = {name: subprocess.Popen(['nice', '-n', '10', *cmd] if name == 'python'
+                                          else cmd, cwd=ROOT, env=env)
+                   for name, cmd in commands.items()}
+    except OSError as exc:
+        raise StepError(f'build: cannot run colcon: {exc}') from exc
+    failed = [name for name, proc in running.items() if proc.wait() != 0]
+    if failed:
+        raise StepError('build: ' + '; '.join(
+            f'`{" ".join(commands[name])}` exited with {running[name].returncode}'
+            for name in failed) + ' (its own error is printed above)')
     write_stamp('build', key)
     return True
 
@@ -346,23 +417,32 @@ def main(argv: list[str] | None = None) -> int:
                         help='re-resolve requirements.in into requirements.lock and stop')
     args = parser.parse_args(argv)
     start = time.monotonic()
+    seconds: dict[str, float] = {}
+
+    def timed(name: str, step: Callable[[], T]) -> T:
+        began = time.monotonic()
+        result = step()
+        seconds[name] = time.monotonic() - began
+        return result
+
     try:
         if args.lock:
             lock()
             return 0
-        step_tools()
-        created = step_venv()
-        ran_deps = step_deps(force=args.force or created)
-        step_cmake()
-        ran_build = step_build(force=args.force or ran_deps)
-        step_pth()
-        step_ros2()
-        step_check()
+        timed('tools', step_tools)
+        created = timed('venv', step_venv)
+        ran_deps = timed('deps', lambda: step_deps(force=args.force or created))
+        timed('cmake', step_cmake)
+        ran_build = timed('build', lambda: step_build(force=args.force or ran_deps))
+        timed('pth', step_pth)
+        timed('ros2', step_ros2)
+        timed('check', step_check)
     except StepError as exc:
         print(f'[setup] FAILED in step {exc}', file=sys.stderr)
         return 1
     state = 'set up' if (created or ran_deps or ran_build) else 'up to date'
-    print(f'[setup] {state} in {time.monotonic() - start:.1f} s: '
+    steps = ', '.join(f'{name} {s:.1f}' for name, s in seconds.items() if s >= 0.05)
+    print(f'[setup] {state} in {time.monotonic() - start:.1f} s ({steps}): '
           f'{VENV.relative_to(ROOT)}/bin/ros2, {VENV.relative_to(ROOT)}/bin/python')
     return 0
 
