@@ -228,9 +228,7 @@ def test_a_service_call_repeats_at_its_rate(graph: InTestGraph, spawn: Callable[
     assert wait_until(lambda: matches(expected, without_waiting(caller.output()), strict=False),
                       30.0), caller.output()
     assert caller.poll() is None  # still calling: -r repeats until interrupted
-    # Ctrl-C: ros2cli's main returns signal.SIGINT. Its shutdown (the node, DDS) took more than
-    # the default 5 s twice in CI on a loaded machine; it is given the test's own wait.
-    assert caller.stop(timeout=30.0) == 2
+    assert caller.stop() == 2  # Ctrl-C: ros2cli's main returns signal.SIGINT
 
 
 # --- ros2 node --------------------------------------------------------------------------------

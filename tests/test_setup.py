@@ -79,4 +79,3 @@ def test_a_failing_step_stops_with_its_own_error(fresh_clone: Path) -> None:
     assert '[setup] FAILED in step build:' in result.stderr
     assert 'not_a_type' in result.stdout + result.stderr
     assert '[setup] ros2:' not in result.stdout
-
