@@ -56,6 +56,7 @@ def ros_env(ros_domain: int) -> dict[str, str]:
     env['ROS_DOMAIN_ID'] = str(ros_domain)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['PYTHONUNBUFFERED'] = '1'
+    env['PYTHONFAULTHANDLER'] = '1'  # a child that hangs or crashes shows its threads' stacks
     return env
 
 

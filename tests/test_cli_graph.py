@@ -19,6 +19,7 @@ import re
 import signal
 import subprocess
 import threading
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -228,7 +229,24 @@ def test_a_service_call_repeats_at_its_rate(graph: InTestGraph, spawn: Callable[
     assert wait_until(lambda: matches(expected, without_waiting(caller.output()), strict=False),
                       30.0), caller.output()
     assert caller.poll() is None  # still calling: -r repeats until interrupted
-    assert caller.stop() == 2  # Ctrl-C: ros2cli's main returns signal.SIGINT
+    assert interrupt(caller) == 2  # Ctrl-C: ros2cli's main returns signal.SIGINT
+
+
+def interrupt(child: Child, timeout: float = 10.0) -> int:
+    """Ctrl-C a child and return its exit code.
+
+    One still running ``timeout`` seconds later is aborted, failing the test with its output
+    and its threads' stacks (faulthandler).
+    """
+    child.signal(signal.SIGINT)
+    try:
+        return child.process.wait(timeout)
+    except subprocess.TimeoutExpired:
+        child.signal(signal.SIGABRT)
+        child.process.wait(10.0)
+        time.sleep(0.5)  # the output reader takes the stacks' last lines
+        pytest.fail(f'{" ".join(child.cmd[1:])} still ran {timeout:.0f} s after Ctrl-C:\n'
+                    f'{child.output()}')
 
 
 # --- ros2 node --------------------------------------------------------------------------------
