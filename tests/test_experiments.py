@@ -31,6 +31,7 @@ from learner_node.experiments import (
     summarise_table1,
 )
 from learner_node.experiments.progress import Progress
+from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
 from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
@@ -274,6 +275,25 @@ def test_a_stopped_run_resumes_and_bad_files_are_named(tmp_path: Path) -> None:
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
         read_results(directory, 'fig1', 1)
+
+
+def test_a_crossed_learner_plays_with_the_other_learners_selector() -> None:
+    """Crossing is a second learner's selector over this learner's skills.
+
+    With a learner trained alike the greedy episodes are the learner's own; with the
+    selection-only learner's selector they differ.
+    """
+    task = Task('crossed', 'x', 2, 6, 10)
+    own = play(Setting('goalkeeper', AgentConfig(), greedy_after=True), task)
+    alike = play(Setting('goalkeeper', AgentConfig(), greedy_after=True,
+                         selector_from=AgentConfig()), task)
+    other = play(Setting('goalkeeper', AgentConfig(), greedy_after=True,
+                         selector_from=AgentConfig(learn_skills=False)), task)
+    assert len(own) == len(other) == 6
+    assert own == alike
+    assert [e.skill_use for e in other] != [e.skill_use for e in own]
+    with pytest.raises(ValueError, match='selector_from needs'):
+        Setting('goalkeeper', AgentConfig(), selector_from=AgentConfig())
 
 
 def test_a_frozen_agent_explores_and_learns_nothing() -> None:

@@ -3,6 +3,10 @@
 - ``fig1``: against the static goalkeeper, learning inside the skills and the selection at the
   same time versus learning the selection only, both from skills pre-trained alone; the
   hand-coded player's return as the baseline.
+- ``crossed``: fig1's two learners after their game episodes, played greedily as many
+  episodes again, and crossed: each one's selector over the other's skills. Whether learning
+  inside the skills in the game made the skills better, with either selector held fixed, and
+  whether the selector learned beside them is better.
 - ``fig2``: the normal versus the strong kicker against the hand-coded player slowed to 1/3 of
   its speed, skills pre-trained with the strong kicker; the hand-coded player (full speed,
   normal kicker) in the learner's place as the baseline.

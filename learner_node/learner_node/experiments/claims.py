@@ -85,6 +85,37 @@ def summarise_fig1(results: Results) -> dict:
     return {'claims': claims}
 
 
+CROSSED_CLAIMS = (
+    ('both_levels', 'selection_only',
+     "fig1's claim played greedily: both levels' learner beats the selection-only one"),
+    ('both_levels', 'pretrained_skills_both_levels_selector',
+     "under both levels' selector, the skills learned in the game beat the pre-trained ones"),
+    ('game_skills_selection_only_selector', 'selection_only',
+     'under the selection-only selector, the skills learned in the game beat the pre-trained '
+     'ones'),
+    ('pretrained_skills_both_levels_selector', 'selection_only',
+     "over the pre-trained skills, both levels' selector beats the selection-only one"),
+)
+"""The crossed experiment's comparisons: (better, worse, what it says)."""
+
+
+def summarise_crossed(results: Results) -> dict:
+    """fig1's two learners after their game, played greedily, their skills and selectors crossed.
+
+    Each claim compares two variants' mean greedy return per seed with a paired one-sided test:
+    the variants of a seed share the pre-training and the game's seeds, and differ only in whose
+    skills and whose selector play. That separates what learning inside the skills in the game
+    did to the skills from what it did to the selector learned beside them.
+    """
+    returns = {v: seed_curves(results, v).mean(axis=1) for v in _variants(results)}
+    claims = [_claim('mean greedy return per episode of each crossing (descriptive)',
+                     _intervals(returns), None)]
+    claims += [_claim(text, _intervals({better: returns[better], worse: returns[worse]}),
+                      greater_paired(returns[better], returns[worse]))
+               for better, worse, text in CROSSED_CLAIMS]
+    return {'claims': claims}
+
+
 def _crossing(above: np.ndarray, below: np.ndarray) -> int | None:
     """The first episode from which the smoothed mean of ``above`` stays over ``below``'s."""
     over = band(smoothed(above, SMOOTHING))[0] > band(smoothed(below, SMOOTHING))[0]
@@ -305,8 +336,9 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
 
 
 SUMMARIES: dict[str, Callable[[Results], dict]] = {
-    'fig1': summarise_fig1, 'fig2': summarise_fig2, 'table1': summarise_table1,
-    'fig3': summarise_fig3, 'goals': summarise_goals, 'ablation': summarise_ablation}
+    'fig1': summarise_fig1, 'crossed': summarise_crossed, 'fig2': summarise_fig2,
+    'table1': summarise_table1, 'fig3': summarise_fig3, 'goals': summarise_goals,
+    'ablation': summarise_ablation}
 
 
 def handcoded_baseline(results: Results) -> tuple[str, float]:

@@ -98,6 +98,9 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                          f'Skills chosen while owning the ball (last {summary["window"]} '
                          f'episodes of fig2)')
     numbers = summary['claims'][0]['numbers']
+    if name == 'crossed':
+        return plot_bars({'greedy return': numbers}, {}, 'return per episode (greedy)', path,
+                         "fig1's learners crossed: whose skills, whose selector")
     if name == 'ablation':
         return plot_bars({'goals per minute': numbers}, {}, 'goals per minute of game time',
                          path, f'Ablation: each selector change taken back (last '

@@ -50,6 +50,14 @@ class Setting:
     greedy_after: bool = False
     """After the task's episodes of learning, play as many again greedily (no exploration, no
     learning, at either level) and report only those."""
+    selector_from: AgentConfig | None = None
+    """With ``greedy_after``: play the greedy episodes with the selector of a second learner,
+    trained as ``agent`` was (the same seeds and episodes) but with this configuration, over
+    this learner's skills. It crosses fig1's two learners: whose skills, whose selector."""
+
+    def __post_init__(self) -> None:
+        if self.selector_from is not None and not (self.greedy_after and self.agent):
+            raise ValueError('Setting: selector_from needs a learner (agent) and greedy_after')
 
 
 def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
@@ -101,6 +109,11 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
     episodes = train(agent, world, setting.scenario, task.episodes)
     if not setting.greedy_after:
         return episodes
+    if setting.selector_from is not None:
+        other = pretrained(task, setting.selector_from, setting.pretrain_kicker)
+        train(other, World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET),
+              setting.scenario, task.episodes)
+        agent.selector = other.selector
     freeze(agent)
     return train(agent, world, setting.scenario, task.episodes)
 
@@ -130,6 +143,17 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'handcoded_full_speed': Setting('goalkeeper'),
         'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
     },
+    'crossed': {
+        'both_levels': Setting('goalkeeper', AgentConfig(), greedy_after=True),
+        'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False),
+                                  greedy_after=True),
+        'pretrained_skills_both_levels_selector': Setting(
+            'goalkeeper', AgentConfig(learn_skills=False), greedy_after=True,
+            selector_from=AgentConfig()),
+        'game_skills_selection_only_selector': Setting(
+            'goalkeeper', AgentConfig(), greedy_after=True,
+            selector_from=AgentConfig(learn_skills=False)),
+    },
     'ablation': {
         'all_changes': Setting('goalkeeper', AgentConfig()),
         'joint_selector_tiling': Setting('goalkeeper', AgentConfig(selector_groups=None)),
@@ -148,6 +172,6 @@ VARIANTS: dict[str, dict[str, Setting]] = {
 """The tasks of each experiment that plays games: variant name -> setting."""
 DERIVED = {'table1': 'fig2'}
 """Experiments computed from another's episodes: name -> the experiment that plays them."""
-EXPERIMENTS = ('fig1', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
-DEFAULT_EPISODES = {'fig1': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500, 'goals': 500,
-                    'ablation': 500}
+EXPERIMENTS = ('fig1', 'crossed', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
+DEFAULT_EPISODES = {'fig1': 500, 'crossed': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500,
+                    'goals': 500, 'ablation': 500}
