@@ -58,6 +58,22 @@ def test_no_skill_applies_inside_its_own_success_state() -> None:
                 assert not skill.success(f, fresh), (skill.name, f)
 
 
+def test_no_skill_applies_inside_its_own_failure_state() -> None:
+    """A skill chosen where it has already failed would end on its first cycle.
+
+    approachBall did, while stalled: a one-cycle choice that taught the skill nothing.
+    """
+    situations = game_situations()
+    assert sum(f.stalled for f in situations) > 5  # the robot stalled now and then
+    for f in situations:
+        for skill in SKILLS.values():
+            if skill.applicable(f):
+                fresh = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
+                                 start=(f.x, f.y))
+                assert not skill.failure(f, fresh), (skill.name, f)
+    assert not SKILLS['approachBall'].applicable(Features(ball_visible=True, stalled=True))
+
+
 def test_a_slow_shot_that_scores_late_is_a_success() -> None:
     """A shot rolling for 3 s before it crosses the line still counts (no fixed window)."""
     shoot = SKILLS['shootGoal']

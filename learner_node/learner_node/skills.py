@@ -172,6 +172,17 @@ def _shot_missed(f: Features, p: Progress) -> bool:
     return p.kicked and not f.ball_in_fingers and (_ball_stopped(f, p) or not _ball_seen(f))
 
 
+def _approach_applies(f: Features) -> bool:
+    """A ball seen and not held, the robot not stalled.
+
+    A stall is approachBall's failure: chosen while stalled it failed on its first cycle. Under
+    the learned selector, played greedily after 500 goalkeeper episodes (seed 0), 483 of its 860
+    executions ended so, 391 of them after one cycle: loops of one-cycle choices pushing into
+    the obstacle, and as many failures learned that taught the skill nothing.
+    """
+    return _ball_seen(f) and not f.ball_in_fingers and not f.stalled
+
+
 def _in_dribble_domain(f: Features) -> bool:
     return f.ball_in_fingers and f.goal_dist >= SHOOTING_RANGE
 
@@ -216,7 +227,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
           v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
           kick=False,
-          applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers,
+          applicable=_approach_applies,
           success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
           failure=lambda f, p: (not _ball_seen(f) and not f.ball_in_fingers) or f.stalled,
           scenario='approachBall', max_cycles=150),
@@ -268,6 +279,10 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 SKILL_NAMES = tuple(SKILLS)
 APPROACH_FITTED = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_FITTED)
 """approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
+APPROACH_WHILE_STALLED = replace(
+    SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
+"""approachBall applying while stalled, as before it stopped applying in its own failure state
+(the ablation's ``approach_while_stalled`` plays it)."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

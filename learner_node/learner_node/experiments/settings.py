@@ -11,7 +11,12 @@ from dataclasses import dataclass, replace
 
 from learner_node.driver import EpisodeSummary
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
-from learner_node.skills import APPROACH_FITTED, DRIBBLE_TO_RANGE, SKILL_NAMES
+from learner_node.skills import (
+    APPROACH_FITTED,
+    APPROACH_WHILE_STALLED,
+    DRIBBLE_TO_RANGE,
+    SKILL_NAMES,
+)
 from learner_node.trainer import pretrain, train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import HandCodedPlayer
@@ -164,6 +169,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             selector_groups=None, bootstrap_timeouts=False, selection_step_reward=-1.0)),
         'dribble_to_range': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('dribbleBall', DRIBBLE_TO_RANGE),))),
+        'approach_while_stalled': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_WHILE_STALLED),))),
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
