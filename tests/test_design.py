@@ -47,30 +47,22 @@ def game_situations(episodes: int = 6, seed: int = 2) -> list[Features]:
     return seen
 
 
-def test_no_skill_applies_inside_its_own_success_state() -> None:
-    situations = game_situations()
-    assert sum(f.ball_in_fingers for f in situations) > 20  # the ball was held now and then
-    for f in situations:
-        for skill in SKILLS.values():
-            if skill.applicable(f):
-                fresh = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
-                                 start=(f.x, f.y))
-                assert not skill.success(f, fresh), (skill.name, f)
+@pytest.mark.parametrize('terminal', ['success', 'failure'])
+def test_no_skill_applies_inside_its_own_terminal_states(terminal: str) -> None:
+    """A skill chosen where it has already ended would end on its first cycle.
 
-
-def test_no_skill_applies_inside_its_own_failure_state() -> None:
-    """A skill chosen where it has already failed would end on its first cycle.
-
-    approachBall did, while stalled: a one-cycle choice that taught the skill nothing.
+    Inside its success state that was a free success (dribbleBall, turnBall did); inside its
+    failure state a one-cycle failure that taught it nothing (approachBall while stalled).
     """
     situations = game_situations()
-    assert sum(f.stalled for f in situations) > 5  # the robot stalled now and then
+    assert sum(f.ball_in_fingers for f in situations) > 20  # the ball was held now and then
+    assert sum(f.stalled for f in situations) > 5  # and the robot stalled
     for f in situations:
         for skill in SKILLS.values():
             if skill.applicable(f):
                 fresh = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
                                  start=(f.x, f.y))
-                assert not skill.failure(f, fresh), (skill.name, f)
+                assert not getattr(skill, terminal)(f, fresh), (skill.name, f)
     assert not SKILLS['approachBall'].applicable(Features(ball_visible=True, stalled=True))
 
 
