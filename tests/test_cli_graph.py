@@ -93,9 +93,8 @@ def ros2_all(env: dict[str, str], *commands: tuple[str, ...],
     """Run several ros2 commands at once (they mostly wait on the graph); every one ends.
 
     One that does not end in ``timeout`` seconds fails the test with its output and, aborted,
-    the Python stack of each of its threads (faulthandler, enabled for these commands).
+    the Python stack of each of its threads (faulthandler: ``ros_env`` enables it in children).
     """
-    env = {**env, 'PYTHONFAULTHANDLER': '1'}
     procs = [subprocess.Popen([ROS2, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env=env, cwd='/') for argv in commands]
     try:

@@ -104,9 +104,14 @@ def pretrained(task: Task, config: AgentConfig,
     return agent
 
 
+def game_world(setting: Setting, task: Task) -> World:
+    """A fresh game world of one task: its kicker, seeded ``task.seed + GAME_SEED_OFFSET``."""
+    return World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET)
+
+
 def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
     """The episodes of one task: the learner (pre-trained first) or the hand-coded player."""
-    world = World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET)
+    world = game_world(setting, task)
     if setting.agent is None:
         return [replace(handcoded_episode(world, setting.scenario, setting.speed), episode=i + 1)
                 for i in range(task.episodes)]
@@ -116,8 +121,7 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
         return episodes
     if setting.selector_from is not None:
         other = pretrained(task, setting.selector_from, setting.pretrain_kicker)
-        train(other, World(WorldConfig(kicker=setting.kicker), seed=task.seed + GAME_SEED_OFFSET),
-              setting.scenario, task.episodes)
+        train(other, game_world(setting, task), setting.scenario, task.episodes)
         agent.selector = other.selector
     freeze(agent)
     return train(agent, world, setting.scenario, task.episodes)
