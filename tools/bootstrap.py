@@ -41,6 +41,9 @@ from xml.etree import ElementTree
 ROOT = Path(__file__).resolve().parent.parent
 VENV = ROOT / '.venv'
 STAMPS = VENV / '.soccer-setup'
+# Unset for the build and the check, so that they leave the .pyc of what they import behind
+# (compiling all of site-packages at install instead takes 25 s here, more than it saves).
+WRITE_NO_BYTECODE = 'PYTHONDONTWRITEBYTECODE'
 LOCK = ROOT / 'requirements.lock'
 REQUIREMENTS_IN = ROOT / 'requirements.in'
 WORKSPACE = ROOT / 'ros_ws'
@@ -269,6 +272,10 @@ def cmake_packages() -> list[str]:
 def build_env() -> dict[str, str]:
     """Environment for colcon: the venv first on PATH and as the ament/CMake prefix.
 
+    Bytecode is written (``WRITE_NO_BYTECODE`` unset): uv installs no .pyc, so where that
+    variable is set, as on the CI machines, each of the build's ~40 Python processes (colcon,
+    the rosidl generators, ``setup.py``) compiled setuptools, colcon and rosidl from source.
+
     colcon's make arguments are kept, ``-j<cores> -l<cores>``: the set-up times in the README
     were measured with them (``make setup`` hands colcon an empty MAKEFLAGS).
     """
@@ -278,6 +285,7 @@ def build_env() -> dict[str, str]:
     env['AMENT_PREFIX_PATH'] = str(VENV)
     env['CMAKE_PREFIX_PATH'] = str(VENV)
     env.pop('PYTHONPATH', None)
+    env.pop(WRITE_NO_BYTECODE, None)
     return env
 
 
@@ -376,7 +384,8 @@ def step_check() -> None:
     """Import everything a user imports, with nothing sourced."""
     env = {k: v for k, v in os.environ.items()
            if k not in {'AMENT_PREFIX_PATH', 'PYTHONPATH', 'LD_LIBRARY_PATH',
-                        '_ROS_WHEELS_BOOTSTRAP_COMPLETE', 'CMAKE_PREFIX_PATH'}}
+                        '_ROS_WHEELS_BOOTSTRAP_COMPLETE', 'CMAKE_PREFIX_PATH',
+                        WRITE_NO_BYTECODE}}
     try:
         result = subprocess.run([str(venv_python()), '-c', IMPORT_CHECK], env=env, cwd='/')
     except OSError as exc:
