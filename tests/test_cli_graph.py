@@ -15,6 +15,7 @@ ros2cli's tests retry (``retry_on_failure``).
 
 from __future__ import annotations
 
+import gc
 import re
 import signal
 import subprocess
@@ -30,7 +31,7 @@ from conftest import ROS2, wait_until
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.action import ActionServer
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import PARAMETER_SEPARATOR_STRING
 from rclpy.qos import qos_profile_system_default
@@ -51,12 +52,19 @@ NODE = ('--spin-time', '20', '--timeout', '0')
 
 
 class InTestGraph:
-    """Nodes in this process, in a context of their own, spun by a thread until closed."""
+    """Nodes in this process, in a context of their own, spun by a thread until closed.
+
+    One thread runs the callbacks too (a single-threaded executor), so that once it has
+    joined none is left running. A multi-threaded executor's pool went on with a callback
+    after ``close`` had destroyed its node; the callback's InvalidHandle then printed "The
+    following exception was never retrieved" into a later test's output when its task was
+    garbage-collected (rclpy's ``Executor.shutdown`` does not wait for outstanding callbacks).
+    """
 
     def __init__(self) -> None:
         self.context = Context()
         rclpy.init(args=[], context=self.context)
-        self.executor = MultiThreadedExecutor(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
         self.nodes: list[Node] = []
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
 
@@ -86,6 +94,7 @@ def graph(ros_domain: int) -> Iterator[InTestGraph]:
     nodes = InTestGraph()
     yield nodes
     nodes.close()
+    gc.collect()  # what the graph leaves behind speaks up in this test, not in a later one
 
 
 def ros2_all(env: dict[str, str], *commands: tuple[str, ...],
