@@ -39,6 +39,7 @@ def fresh_clone(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_make_setup_from_nothing_then_nothing_to_do(fresh_clone: Path) -> None:
     env = _clean_env()
+    env['PYTHONDONTWRITEBYTECODE'] = '1'  # as on the CI machines: the build still leaves .pyc
     first = subprocess.run(['make', 'setup'], cwd=fresh_clone, env=env, capture_output=True,
                            text=True, timeout=1200)
     assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
@@ -52,6 +53,9 @@ def test_make_setup_from_nothing_then_nothing_to_do(fresh_clone: Path) -> None:
 
     # With nothing sourced, from anywhere: the ros2 command and plain imports work.
     venv = fresh_clone / '.venv'
+    site = next(venv.glob('lib/python3.*/site-packages'))
+    for package in ('setuptools', 'colcon_core', 'numpy', 'rclpy'):
+        assert list((site / package / '__pycache__').glob('*.pyc')), f'{package}: no bytecode'
     exes = subprocess.run([str(venv / 'bin/ros2'), 'pkg', 'executables', 'sim_node'], cwd='/',
                           env=env, capture_output=True, text=True, timeout=60)
     assert 'sim_node sim_node' in exes.stdout.splitlines(), exes.stderr
