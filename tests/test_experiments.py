@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -294,6 +295,25 @@ def test_a_crossed_learner_plays_with_the_other_learners_selector() -> None:
     assert [e.skill_use for e in other] != [e.skill_use for e in own]
     with pytest.raises(ValueError, match='selector_from needs'):
         Setting('goalkeeper', AgentConfig(), selector_from=AgentConfig())
+
+
+def test_a_swapped_skill_plays_with_its_weights_from_before_the_game() -> None:
+    """Swapping is one skill's weights from after pre-training, the rest the learner's own.
+
+    Skills that did not learn in the game play the same when swapped back; a skill that did
+    plays otherwise.
+    """
+    task = Task('swapped', 'x', 2, 6, 10)
+    frozen = Setting('goalkeeper', AgentConfig(learn_skills=False), greedy_after=True)
+    assert play(replace(frozen, pretrained_skills=SKILL_NAMES), task) == play(frozen, task)
+    both = Setting('goalkeeper', AgentConfig(), greedy_after=True)
+    own = play(both, task)
+    swapped = play(replace(both, pretrained_skills=('approachBall',)), task)
+    assert len(own) == len(swapped) == 6 and own != swapped
+    with pytest.raises(ValueError, match='pretrained_skills needs'):
+        Setting('goalkeeper', AgentConfig(), pretrained_skills=('approachBall',))
+    with pytest.raises(ValueError, match='names no skill: kickBall'):
+        Setting('goalkeeper', AgentConfig(), greedy_after=True, pretrained_skills=('kickBall',))
 
 
 def test_a_frozen_agent_explores_and_learns_nothing() -> None:

@@ -7,6 +7,9 @@
   episodes again, and crossed: each one's selector over the other's skills. Whether learning
   inside the skills in the game made the skills better, with either selector held fixed, and
   whether the selector learned beside them is better.
+- ``swapped``: fig1's both-levels learner after its game episodes, played greedily as many
+  episodes again, once as it is and once per skill with only that skill's weights from before
+  the game: which skill's learning in the game pays, and which costs.
 - ``fig2``: the normal versus the strong kicker against the hand-coded player slowed to 1/3 of
   its speed, skills pre-trained with the strong kicker; the hand-coded player (full speed,
   normal kicker) in the learner's place as the baseline.

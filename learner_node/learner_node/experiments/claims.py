@@ -7,7 +7,7 @@ and whether it holds, and the paper's numbers; descriptive ones carry no test.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -107,13 +107,37 @@ def summarise_crossed(results: Results) -> dict:
     skills and whose selector play. That separates what learning inside the skills in the game
     did to the skills from what it did to the selector learned beside them.
     """
+    return {'claims': _greedy_comparisons(results, 'each crossing', CROSSED_CLAIMS)}
+
+
+def summarise_swapped(results: Results) -> dict:
+    """fig1's both-levels learner played greedily, one skill at a time as after pre-training.
+
+    For each skill, whether the game's learning of it pays: the learner as it is against the
+    same learner with only that skill's weights from before the game, paired per seed (the same
+    pre-training, game, selector and other skills).
+    """
+    comparisons = tuple(
+        ('both_levels', f'pretrained_{name}',
+         f"under both levels' selector, {name} learned in the game beats its pre-trained self")
+        for name in SKILL_NAMES)
+    return {'claims': _greedy_comparisons(results, 'each swap', comparisons)}
+
+
+def _greedy_comparisons(results: Results, what: str,
+                        comparisons: Sequence[tuple[str, str, str]]) -> list[dict]:
+    """Every variant's mean greedy return (descriptive), then each comparison's claim.
+
+    A comparison is (better, worse, what it says), tested with a paired one-sided t-test over
+    the seeds.
+    """
     returns = {v: seed_curves(results, v).mean(axis=1) for v in _variants(results)}
-    claims = [_claim('mean greedy return per episode of each crossing (descriptive)',
+    claims = [_claim(f'mean greedy return per episode of {what} (descriptive)',
                      _intervals(returns), None)]
     claims += [_claim(text, _intervals({better: returns[better], worse: returns[worse]}),
                       greater_paired(returns[better], returns[worse]))
-               for better, worse, text in CROSSED_CLAIMS]
-    return {'claims': claims}
+               for better, worse, text in comparisons]
+    return claims
 
 
 def _crossing(above: np.ndarray, below: np.ndarray) -> int | None:
@@ -336,7 +360,8 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
 
 
 SUMMARIES: dict[str, Callable[[Results], dict]] = {
-    'fig1': summarise_fig1, 'crossed': summarise_crossed, 'fig2': summarise_fig2,
+    'fig1': summarise_fig1, 'crossed': summarise_crossed, 'swapped': summarise_swapped,
+    'fig2': summarise_fig2,
     'table1': summarise_table1, 'fig3': summarise_fig3, 'goals': summarise_goals,
     'ablation': summarise_ablation}
 

@@ -74,6 +74,9 @@ def _smoothed_returns(results: Results, variants: Sequence[str]) -> dict[str, np
 
 
 RETURN_LABEL = f'return (mean of {SMOOTHING} episodes)'
+GREEDY_TITLES = {'crossed': "fig1's learners crossed: whose skills, whose selector",
+                 'swapped': "fig1's both-levels learner, one skill as after pre-training"}
+"""The experiments drawn as bars of their variants' greedy return, with their titles."""
 
 
 def plot_experiment(name: str, results: Results, summary: dict, directory: Path) -> Path:
@@ -98,9 +101,9 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                          f'Skills chosen while owning the ball (last {summary["window"]} '
                          f'episodes of fig2)')
     numbers = summary['claims'][0]['numbers']
-    if name == 'crossed':
+    if name in GREEDY_TITLES:
         return plot_bars({'greedy return': numbers}, {}, 'return per episode (greedy)', path,
-                         "fig1's learners crossed: whose skills, whose selector")
+                         GREEDY_TITLES[name])
     if name == 'ablation':
         return plot_bars({'goals per minute': numbers}, {}, 'goals per minute of game time',
                          path, f'Ablation: each selector change taken back (last '

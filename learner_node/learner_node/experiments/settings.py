@@ -59,10 +59,21 @@ class Setting:
     """With ``greedy_after``: play the greedy episodes with the selector of a second learner,
     trained as ``agent`` was (the same seeds and episodes) but with this configuration, over
     this learner's skills. It crosses fig1's two learners: whose skills, whose selector."""
+    pretrained_skills: tuple[str, ...] = ()
+    """With ``greedy_after``: these skills play the greedy episodes with the weights they had
+    after pre-training, what the game's learning did to them undone; the selector and the
+    other skills are the learner's after its game. It swaps one skill at a time."""
 
     def __post_init__(self) -> None:
         if self.selector_from is not None and not (self.greedy_after and self.agent):
             raise ValueError('Setting: selector_from needs a learner (agent) and greedy_after')
+        if self.pretrained_skills and not (self.greedy_after and self.agent):
+            raise ValueError('Setting: pretrained_skills needs a learner (agent) and '
+                             'greedy_after')
+        unknown = sorted(set(self.pretrained_skills) - set(SKILL_NAMES))
+        if unknown:
+            raise ValueError(f'Setting: pretrained_skills names no skill: {", ".join(unknown)} '
+                             f'(the skills: {", ".join(SKILL_NAMES)})')
 
 
 def handcoded_episode(world: World, scenario: str, speed: float = 1.0) -> EpisodeSummary:
@@ -116,9 +127,13 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
         return [replace(handcoded_episode(world, setting.scenario, setting.speed), episode=i + 1)
                 for i in range(task.episodes)]
     agent = pretrained(task, setting.agent, setting.pretrain_kicker)
+    kept = {name: agent.skills[name].learner.weights.copy()
+            for name in setting.pretrained_skills}
     episodes = train(agent, world, setting.scenario, task.episodes)
     if not setting.greedy_after:
         return episodes
+    for name, weights in kept.items():
+        agent.skills[name].learner.weights = weights
     if setting.selector_from is not None:
         other = pretrained(task, setting.selector_from, setting.pretrain_kicker)
         train(other, game_world(setting, task), setting.scenario, task.episodes)
@@ -163,6 +178,12 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             'goalkeeper', AgentConfig(), greedy_after=True,
             selector_from=AgentConfig(learn_skills=False)),
     },
+    'swapped': {
+        'both_levels': Setting('goalkeeper', AgentConfig(), greedy_after=True),
+        **{f'pretrained_{name}': Setting('goalkeeper', AgentConfig(), greedy_after=True,
+                                         pretrained_skills=(name,))
+           for name in SKILL_NAMES},
+    },
     'ablation': {
         'all_changes': Setting('goalkeeper', AgentConfig()),
         'joint_selector_tiling': Setting('goalkeeper', AgentConfig(selector_groups=None)),
@@ -183,6 +204,6 @@ VARIANTS: dict[str, dict[str, Setting]] = {
 """The tasks of each experiment that plays games: variant name -> setting."""
 DERIVED = {'table1': 'fig2'}
 """Experiments computed from another's episodes: name -> the experiment that plays them."""
-EXPERIMENTS = ('fig1', 'crossed', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
-DEFAULT_EPISODES = {'fig1': 500, 'crossed': 500, 'fig2': 6000, 'table1': 6000, 'fig3': 500,
-                    'goals': 500, 'ablation': 500}
+EXPERIMENTS = ('fig1', 'crossed', 'swapped', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
+DEFAULT_EPISODES = {'fig1': 500, 'crossed': 500, 'swapped': 500, 'fig2': 6000, 'table1': 6000,
+                    'fig3': 500, 'goals': 500, 'ablation': 500}
