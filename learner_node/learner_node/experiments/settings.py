@@ -65,11 +65,10 @@ class Setting:
     other skills are the learner's after its game. It swaps one skill at a time."""
 
     def __post_init__(self) -> None:
-        if self.selector_from is not None and not (self.greedy_after and self.agent):
-            raise ValueError('Setting: selector_from needs a learner (agent) and greedy_after')
-        if self.pretrained_skills and not (self.greedy_after and self.agent):
-            raise ValueError('Setting: pretrained_skills needs a learner (agent) and '
-                             'greedy_after')
+        for option, used in (('selector_from', self.selector_from is not None),
+                             ('pretrained_skills', bool(self.pretrained_skills))):
+            if used and not (self.greedy_after and self.agent):
+                raise ValueError(f'Setting: {option} needs a learner (agent) and greedy_after')
         unknown = sorted(set(self.pretrained_skills) - set(SKILL_NAMES))
         if unknown:
             raise ValueError(f'Setting: pretrained_skills names no skill: {", ".join(unknown)} '
@@ -142,6 +141,10 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
     return train(agent, world, setting.scenario, task.episodes)
 
 
+BOTH_LEVELS_GREEDY = Setting('goalkeeper', AgentConfig(), greedy_after=True)
+"""fig1's both-levels learner, played greedily after its episodes: crossed and swapped
+start from it, so their both_levels tasks are the same (the same CSV for the same seed)."""
+
 VARIANTS: dict[str, dict[str, Setting]] = {
     'fig1': {
         'skills_and_selection': Setting('goalkeeper', AgentConfig()),
@@ -168,7 +171,7 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'handcoded_third_speed': Setting('goalkeeper', speed=1.0 / 3.0),
     },
     'crossed': {
-        'both_levels': Setting('goalkeeper', AgentConfig(), greedy_after=True),
+        'both_levels': BOTH_LEVELS_GREEDY,
         'selection_only': Setting('goalkeeper', AgentConfig(learn_skills=False),
                                   greedy_after=True),
         'pretrained_skills_both_levels_selector': Setting(
@@ -179,9 +182,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             selector_from=AgentConfig(learn_skills=False)),
     },
     'swapped': {
-        'both_levels': Setting('goalkeeper', AgentConfig(), greedy_after=True),
-        **{f'pretrained_{name}': Setting('goalkeeper', AgentConfig(), greedy_after=True,
-                                         pretrained_skills=(name,))
+        'both_levels': BOTH_LEVELS_GREEDY,
+        **{f'pretrained_{name}': replace(BOTH_LEVELS_GREEDY, pretrained_skills=(name,))
            for name in SKILL_NAMES},
     },
     'ablation': {
