@@ -363,8 +363,37 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         assert world.episode_timeout == SCENARIOS[name].timeout
         if name == 'approachBall':
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
-        if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootAway'}:
+        if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
+                    'shootAway'}:
             assert model.ball_in_fingers
+
+
+def test_a_robot_carrying_the_ball_loses_it_braking_and_keeps_it_driving_on() -> None:
+    """Why shootGoal can drive on: the ball rolls on out of the fingers of a robot that brakes."""
+    world = World(seed=0)
+
+    def held(v0: float, command: float) -> list[bool]:
+        world.place_robot(world.learner, 0.0, 0.0, 0.0, v=v0)
+        world.place_ball(*world.ball_in_front(world.learner), vx=v0)
+        world.start_episode()
+        return [world.step(command, 0.0).ball_in_fingers for _ in range(6)]
+
+    assert all(held(0.2, 0.0))
+    for v0 in (0.4, 0.6):
+        assert not any(held(v0, 0.0)[3:]), v0
+        assert all(held(v0, v0)), v0
+
+
+def test_a_shot_under_way_starts_at_the_arrival_speeds_and_the_shot_at_rest() -> None:
+    world = World(seed=0)
+    speeds = []
+    for _ in range(40):
+        reset(world, 'shootGoalUnderWay')
+        speeds.append(world.learner.v)
+    assert 0.0 <= min(speeds) < 0.2 and 0.6 < max(speeds) <= 0.8
+    for _ in range(5):
+        reset(world, 'shootGoal')
+        assert world.learner.v == 0.0
 
 
 def test_episode_ends_by_timeout() -> None:

@@ -283,6 +283,14 @@ APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state
 (the ablation's ``approach_while_stalled`` plays it)."""
+SHOOT_DRIVES_ON = replace(
+    SKILLS['shootGoal'], dims=(*SKILLS['shootGoal'].dims, Dimension('v', 0.0, 0.8, 4)),
+    v_levels=(0.0, 0.6), scenario='shootGoalUnderWay', pretrain_factor=16)
+"""Tried, not adopted (README, "Why shootGoal's game learning costs"): a shot that sees its
+speed (0.2 m/s tiles over the arrival speeds) and may drive on with the ball at 0.6 of the top
+speed instead of stopping (a robot braking from 0.4 m/s or more loses the ball), pre-trained
+handed the ball under way, 16x the budget (31 % success after 4000 executions, 36 % after
+8000, 58-90 % after 16000). The ablation's ``shoot_drives_on`` plays it."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

@@ -77,7 +77,17 @@ def _ball_with_learner(world: World, x_range: tuple[float, float],
     It drives straight ahead at a speed drawn from ``speed`` (m/s), the ball rolling along.
     """
     x, y, _ = _free_pose(world, x_range, [], theta=0.0)
-    theta, v = heading(x, y), _uniform(world, *speed) if speed[1] > 0 else 0.0
+    _carry(world, x, y, heading(x, y), speed)
+
+
+def _carry(world: World, x: float, y: float, theta: float,
+           speed: tuple[float, float]) -> None:
+    """The learner at a pose, the ball between its fingers, both driving ahead.
+
+    The speed is drawn from ``speed`` (m/s); at rest nothing is drawn, so at-rest scenarios
+    keep their random streams.
+    """
+    v = _uniform(world, *speed) if speed[1] > 0 else 0.0
     world.place_robot(world.learner, x, y, theta, v)
     world.place_ball(*world.ball_in_front(world.learner), v * math.cos(theta),
                      v * math.sin(theta))
@@ -174,6 +184,19 @@ def shoot_goal(world: World) -> None:
     Facing the goal within 45 degrees, at rest (a shot from the robot under way lost the ball
     at the first braking for the hand-coded shot and the learned alike).
     """
+    _shot(world, (0.0, 0.0))
+
+
+def shoot_goal_under_way(world: World) -> None:
+    """The scenario of shootGoal with the robot driving at a speed the others hand over at.
+
+    ``ARRIVAL_SPEED``: in the game half of shootGoal's executions start at 0.4 m/s or more,
+    where braking loses the ball. Tried with a shot that can drive on, not adopted (README).
+    """
+    _shot(world, ARRIVAL_SPEED)
+
+
+def _shot(world: World, speed: tuple[float, float]) -> None:
     keeper = _place_goalkeeper(world)
     f = world.config.field
     for _ in range(_MAX_TRIES):
@@ -183,8 +206,11 @@ def shoot_goal(world: World) -> None:
         if (abs(y) < f.half_width - room
                 and math.hypot(x - keeper[0], y - keeper[1]) > 2 * keeper[2] + 0.3):
             theta = _goal_angle(world, x, y) + _uniform(world, -math.pi / 4, math.pi / 4)
-            world.place_robot(world.learner, x, y, theta)
-            world.place_ball(*world.ball_in_front(world.learner))
+            if speed[1] > 0:
+                _carry(world, x, y, theta, speed)
+            else:  # as before the scenario under way existed, to the bit
+                world.place_robot(world.learner, x, y, theta)
+                world.place_ball(*world.ball_in_front(world.learner))
             return
     raise RuntimeError('shootGoal: no placement clear of the goalkeeper')
 
@@ -245,6 +271,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('dribbleBallNear', 'dribble the ball from at most 6.5 m (the old scenario)', 25.0,
              dribble_ball_near),
     Scenario('shootGoal', 'shoot past a static goalkeeper', 15.0, shoot_goal),
+    Scenario('shootGoalUnderWay', 'shoot past a static goalkeeper, handed the ball under way',
+             15.0, shoot_goal_under_way),
     Scenario('shootAway', 'clear the ball away from the own goal', 15.0, shoot_away),
     Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),
     Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
