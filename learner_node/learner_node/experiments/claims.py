@@ -288,11 +288,12 @@ def summarise_goals(results: Results) -> dict:
 
 
 ABLATION_REFERENCE = 'all_changes'
-"""The ablation's variant with every selector change; each other variant takes some back."""
+"""The ablation's variant with every change; each other variant takes some back or plays a
+design tried and not adopted."""
 
 
 def summarise_ablation(results: Results) -> dict:
-    """Each selector change taken back alone (and all at once) against all of them together.
+    """Each change taken back (or a design tried) against all of them together.
 
     Over the last ``WINDOW`` episodes: goals per minute and the return counted by one rule for
     all (``cycle_reward``'s default step; each variant's own return differs in scale with its
