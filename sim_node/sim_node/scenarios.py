@@ -84,10 +84,14 @@ def _carry(world: World, x: float, y: float, theta: float,
            speed: tuple[float, float]) -> None:
     """The learner at a pose, the ball between its fingers, both driving ahead.
 
-    The speed is drawn from ``speed`` (m/s); at rest nothing is drawn, so at-rest scenarios
-    keep their random streams.
+    The speed is drawn from ``speed`` (m/s). At rest nothing is drawn and the ball is placed
+    without a velocity, so at-rest scenarios keep their random streams and starts.
     """
-    v = _uniform(world, *speed) if speed[1] > 0 else 0.0
+    if speed[1] <= 0:
+        world.place_robot(world.learner, x, y, theta)
+        world.place_ball(*world.ball_in_front(world.learner))
+        return
+    v = _uniform(world, *speed)
     world.place_robot(world.learner, x, y, theta, v)
     world.place_ball(*world.ball_in_front(world.learner), v * math.cos(theta),
                      v * math.sin(theta))
@@ -206,11 +210,7 @@ def _shot(world: World, speed: tuple[float, float]) -> None:
         if (abs(y) < f.half_width - room
                 and math.hypot(x - keeper[0], y - keeper[1]) > 2 * keeper[2] + 0.3):
             theta = _goal_angle(world, x, y) + _uniform(world, -math.pi / 4, math.pi / 4)
-            if speed[1] > 0:
-                _carry(world, x, y, theta, speed)
-            else:  # as before the scenario under way existed, to the bit
-                world.place_robot(world.learner, x, y, theta)
-                world.place_ball(*world.ball_in_front(world.learner))
+            _carry(world, x, y, theta, speed)
             return
     raise RuntimeError('shootGoal: no placement clear of the goalkeeper')
 
