@@ -22,6 +22,7 @@ from learner_node.experiments import (
     Setting,
     Table,
     Task,
+    chosen_variants,
     freeze,
     handcoded_episode,
     pretrained,
@@ -363,3 +364,20 @@ def test_progress_counts_done_running_and_failed(tty: bool) -> None:
     if not tty:
         first = 'fig1: 1/4 tasks, 2 running, 0 failed [00:00 elapsed, ? left]'
         assert text.splitlines()[0] == first
+
+
+def test_the_ablation_plays_a_choice_of_its_variants(tmp_path: Path) -> None:
+    """``variants`` plays only those, beside all_changes; the others' CSVs are not written."""
+    summary = run_experiment('ablation', seeds=1, episodes=2, workers=1, out=tmp_path,
+                             pretrain_executions=3, variants=['dribble_to_range'])
+    assert summary['variants'] == ['all_changes', 'dribble_to_range']
+    assert sorted(p.name for p in (tmp_path / 'ablation').glob('*.csv')) == [
+        'all_changes_seed0.csv', 'dribble_to_range_seed0.csv']
+    assert set(summary['diagnostics']) == {'all_changes', 'dribble_to_range'}
+    assert [c['claim'] for c in summary['claims']][2:] == [
+        'all_changes scores more goals per minute than dribble_to_range']
+    with pytest.raises(ValueError, match='no variant kick_harder'):
+        chosen_variants('ablation', ['kick_harder'])
+    with pytest.raises(ValueError, match=r'only the ablation .* not fig1'):
+        chosen_variants('fig1', ['handcoded'])
+    assert chosen_variants('table1') == tuple(VARIANTS['fig2'])

@@ -42,7 +42,7 @@ figures) and ``cli`` (the command).
 
 from learner_node.experiments.claims import summarise_fig2, summarise_fig3, summarise_table1
 from learner_node.experiments.results import Table, read_results
-from learner_node.experiments.runner import ExperimentError, run_experiment
+from learner_node.experiments.runner import ExperimentError, chosen_variants, run_experiment
 from learner_node.experiments.settings import (
     DERIVED,
     EXPERIMENTS,
@@ -55,7 +55,7 @@ from learner_node.experiments.settings import (
 )
 
 __all__ = [
-    'DERIVED', 'EXPERIMENTS', 'VARIANTS', 'ExperimentError', 'Setting', 'Table', 'Task', 'freeze',
-    'handcoded_episode', 'pretrained', 'read_results', 'run_experiment', 'summarise_fig2',
-    'summarise_fig3', 'summarise_table1',
+    'DERIVED', 'EXPERIMENTS', 'VARIANTS', 'ExperimentError', 'Setting', 'Table', 'Task',
+    'chosen_variants', 'freeze', 'handcoded_episode', 'pretrained', 'read_results',
+    'run_experiment', 'summarise_fig2', 'summarise_fig3', 'summarise_table1',
 ]

@@ -21,7 +21,7 @@ from learner_node.experiments.executors import (
     RayExecutor,
     ray_address,
 )
-from learner_node.experiments.runner import run_experiment
+from learner_node.experiments.runner import chosen_variants, run_experiment
 from learner_node.experiments.settings import DEFAULT_EPISODES, EXPERIMENTS
 from learner_node.experiments.skills import GAME_EPISODES, SCENARIO_EXECUTIONS, run_skills
 
@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='keep the tasks an earlier run of the same seeds, episodes and '
                         'pre-training finished in --out, play only the others (a stopped run '
                         'goes on; a finished one is summarised and plotted again)')
+    parser.add_argument('--variants', type=_names, metavar='A,B',
+                        help='ablation only: play these of its variants (comma-separated), '
+                        'beside all_changes, which each is compared with')
     parser.add_argument('--ray', nargs='?', const=LOCAL, type=_ray_address, metavar='ADDRESS',
                         help='run the tasks as Ray tasks: alone (or local), on a Ray instance '
                         'of this machine with --workers CPUs; with auto, HOST:PORT (e.g. '
@@ -59,6 +62,11 @@ def main(argv: list[str] | None = None) -> int:
             args.episodes is not None and args.episodes < 2):
         parser.error('--seeds, --workers and --pretrain must be positive, --seed-base not '
                      'negative, --episodes >= 2')
+    if args.variants is not None:
+        try:
+            chosen_variants(args.name, args.variants)
+        except ValueError as error:
+            parser.error(f'--variants: {error}')
     executor: Executor = (PoolExecutor(args.workers) if args.ray is None
                           else RayExecutor(args.ray, args.workers))
     try:
@@ -69,6 +77,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f'experiment: {error}', file=sys.stderr)
         return 1
     return 0
+
+
+def _names(text: str) -> list[str]:
+    """``--variants``' comma-separated names (argparse exits on an empty one)."""
+    names = [n.strip() for n in text.split(',')]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f'an empty name in {text!r}')
+    return names
 
 
 def _ray_address(text: str) -> str:
@@ -87,7 +103,7 @@ def _run(name: str, args: argparse.Namespace, executor: Executor) -> dict:
                           args.workers, args.out, executor)
     return run_experiment(name, args.seeds, args.episodes or DEFAULT_EPISODES[name],
                           args.workers, args.out, args.pretrain, args.resume, args.seed_base,
-                          executor)
+                          executor, variants=args.variants)
 
 
 def _report(name: str, summary: dict, out: Path) -> None:

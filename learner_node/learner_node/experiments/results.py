@@ -35,13 +35,15 @@ def task_file(variant: str, seed: int) -> str:
     return f'{variant}_seed{seed}.csv'
 
 
-def read_results(directory: Path, experiment: str, seeds: int, seed_base: int = 0) -> Results:
+def read_results(directory: Path, experiment: str, seeds: int, seed_base: int = 0,
+                 variants: Sequence[str] | None = None) -> Results:
     """The episodes of an experiment's tasks (seeds ``seed_base`` on) from their CSVs.
 
-    ValueError naming a bad file.
+    Of ``variants`` only, if given (default: all the experiment's). ValueError naming a bad
+    file.
     """
     results: Results = {}
-    for variant in VARIANTS[experiment]:
+    for variant in VARIANTS[experiment] if variants is None else variants:
         for seed in range(seed_base, seed_base + seeds):
             path = directory / task_file(variant, seed)
             with path.open(newline='') as f:

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TypeVar
 
-from learner_node.experiments.claims import SUMMARIES, WINDOW, diagnostics
+from learner_node.experiments.claims import ABLATION_REFERENCE, SUMMARIES, WINDOW, diagnostics
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
 from learner_node.experiments.plots import plot_experiment
 from learner_node.experiments.progress import Progress
@@ -75,9 +75,29 @@ def _save_run(directory: Path, run: dict, task_seconds: dict[str, float | None])
         tmp.write_text(json.dumps({**run, 'task_seconds': task_seconds}, indent=2) + '\n')
 
 
+def chosen_variants(name: str, variants: Sequence[str] | None = None) -> tuple[str, ...]:
+    """The variants an experiment plays: all of them, or for the ablation only ``variants``.
+
+    The ablation's claims compare each variant with ``all_changes``, so it is always played;
+    the other experiments' claims compare fixed variants and play all of them. ValueError
+    saying what is wrong.
+    """
+    if variants is None:
+        return tuple(VARIANTS[DERIVED.get(name, name)])
+    if name != 'ablation':
+        raise ValueError(f'only the ablation plays a choice of its variants, not {name}')
+    every = tuple(VARIANTS[name])
+    unknown = [v for v in variants if v not in every]
+    if unknown:
+        raise ValueError(f'the ablation has no variant {", ".join(unknown)} (its variants: '
+                         f'{", ".join(every)})')
+    return tuple(v for v in every if v in variants or v == ABLATION_REFERENCE)
+
+
 def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directory: Path,
                pretrain_executions: int, resume: bool, seed_base: int,
-               task_function: Callable[[Task], list[list]]) -> tuple[Results, dict]:
+               task_function: Callable[[Task], list[list]],
+               variants: tuple[str, ...]) -> tuple[Results, dict]:
     """Play the tasks of an experiment on ``executor``, writing each one's CSV as it ends.
 
     With ``resume``, the tasks an earlier run of the same seeds, episodes and pre-training
@@ -87,7 +107,7 @@ def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directo
            'pretrain_executions': pretrain_executions}
     task_seconds = _load_run(directory, run) if resume else {}
     tasks = [Task(name, variant, seed, episodes, pretrain_executions)
-             for variant in VARIANTS[name] for seed in range(seed_base, seed_base + seeds)]
+             for variant in variants for seed in range(seed_base, seed_base + seeds)]
     todo = [t for t in tasks if task_file(t.variant, t.seed) not in task_seconds]
     _save_run(directory, run, task_seconds)
 
@@ -104,7 +124,7 @@ def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directo
                               f'({", ".join(task_file(t.variant, t.seed) for t in failed)}); '
                               f'the others are kept in {directory}, --resume plays only what '
                               f'is missing')
-    return read_results(directory, name, seeds, seed_base), {
+    return read_results(directory, name, seeds, seed_base, variants), {
         'resumed_tasks': len(tasks) - len(todo),
         'task_seconds_total': round(sum(v or 0.0 for v in task_seconds.values()), 1)}
 
@@ -112,7 +132,8 @@ def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directo
 def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path,
                    pretrain_executions: int, resume: bool = False, seed_base: int = 0,
                    executor: Executor | None = None,
-                   task_function: Callable[[Task], list[list]] = run_task) -> dict:
+                   task_function: Callable[[Task], list[list]] = run_task,
+                   variants: Sequence[str] | None = None) -> dict:
     """Run an experiment's tasks (seeds ``seed_base`` on), write its outputs, return its summary.
 
     The tasks run on ``executor`` (entered by the caller), by default a pool of ``workers``
@@ -120,18 +141,20 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
     experiment reads its source's episodes, playing only the source's tasks that no earlier
     run of the same seeds, episodes and pre-training finished in ``out``; with ``resume``
     every experiment does so (a run that stopped goes on; a finished one is only summarised
-    and plotted again).
+    and plotted again). ``variants`` narrows the ablation to some of its variants
+    (``chosen_variants``).
     """
     start = time.monotonic()
-    source = DERIVED.get(name, name)
+    source, played = DERIVED.get(name, name), chosen_variants(name, variants)
     executor = PoolExecutor(workers) if executor is None else executor
     results, record = _run_tasks(source, seeds, episodes, executor, out / source,
                                  pretrain_executions, resume or name in DERIVED, seed_base,
-                                 task_function)
+                                 task_function, played)
     summary = SUMMARIES[name](results)
-    summary['diagnostics'] = diagnostics(results, VARIANTS[source],
+    summary['diagnostics'] = diagnostics(results, {v: VARIANTS[source][v] for v in played},
                                          min(WINDOW, max(1, episodes // 2)))
-    summary.update(experiment=name, seeds=seeds, seed_base=seed_base, episodes=episodes,
+    summary.update(experiment=name, variants=list(played), seeds=seeds, seed_base=seed_base,
+                   episodes=episodes,
                    workers=workers, executor=executor.description,
                    pretrain_executions=pretrain_executions, episodes_from=str(out / source),
                    **record)
