@@ -14,7 +14,7 @@ from learner_node.skills import (
     APPROACH_FITTED,
     DRIBBLE_TO_RANGE,
     FAILURE_REWARD,
-    SHOOT_DRIVES_ON,
+    SHOOT_AT_REST,
     SKILL_NAMES,
     SKILLS,
     STEP_REWARD,
@@ -204,20 +204,18 @@ def test_a_replaced_skill_decides_where_it_applies_and_when_it_ends() -> None:
     assert new.judge(aimed, kicked=False) == 'success'
 
 
-def test_the_shot_that_drives_on_sees_its_speed_and_is_pre_trained_under_way() -> None:
-    """The tried shot (``SHOOT_DRIVES_ON``) tells a ball held at rest from one held under way.
+def test_the_shot_sees_its_speed_and_is_pre_trained_under_way() -> None:
+    """The shot tells a ball held at rest from one held under way and may drive on with it.
 
-    It may drive on with the ball and plays its own scenario; the adopted shot only stops.
+    The shot taken back (``SHOOT_AT_REST``) only stops, cannot tell them apart and is
+    pre-trained from rest.
     """
-    agent = HierarchicalAgent(AgentConfig(skill_overrides=(('shootGoal', SHOOT_DRIVES_ON),)))
-    runner = agent.skills['shootGoal']
-    assert runner.skill.scenario == 'shootGoalUnderWay'
-    assert {v for v, _, _ in runner.skill.actions} == {0.0, 0.6}
-    assert {v for v, _, _ in SKILLS['shootGoal'].actions} == {0.0}
+    shot, at_rest_shot = SKILLS['shootGoal'], SHOOT_AT_REST
+    assert shot.scenario == 'shootGoalUnderWay' and at_rest_shot.scenario == 'shootGoal'
+    assert {v for v, _, _ in shot.actions} == {0.0, 0.6}
+    assert {v for v, _, _ in at_rest_shot.actions} == {0.0}
     held = dict(ball_in_fingers=True, goal_dist=2.5, goal_angle=0.1, goal_left_angle=0.2,
                 goal_right_angle=0.0)
     at_rest, under_way = Features(**held, v=0.0), Features(**held, v=0.6)
-    assert runner.skill.state(at_rest) != runner.skill.state(under_way)
-    assert SKILLS['shootGoal'].state(at_rest) == SKILLS['shootGoal'].state(under_way)
-    world = World(seed=0)
-    assert run_skill(world, agent, 'shootGoal') in {'success', 'failure', 'cut'}
+    assert shot.state(at_rest) != shot.state(under_way)
+    assert at_rest_shot.state(at_rest) == at_rest_shot.state(under_way)

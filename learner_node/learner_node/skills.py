@@ -63,8 +63,9 @@ class Skill:
     tilings: int = 8
     table_size: int = 2**14
     pretrain_factor: int = 1
-    """Pre-training executions in multiples of the common budget (shootGoal needs 4x: 47 %
-    success after 1000 executions, 83 %, the hand-coded shot's rate, after 4000)."""
+    """Pre-training executions in multiples of the common budget. shootGoal needs 16x: handed
+    the ball under way it succeeds 31 % of the time after 4000 executions, 36 % after 8000 and
+    58-90 % after 16000 (seeds 0-2; the shot pre-trained at rest needed 4x for 83 %)."""
     kick_ends_choice: bool = False
     """After a kick from the fingers nothing the robot does changes the outcome: the skill
     stops choosing and the kick's step is learned from the outcome once it is decided (one
@@ -206,6 +207,12 @@ def _in_turn_domain(f: Features) -> bool:
 
 
 _V = Dimension('v', -1.0, 1.0, 4)
+_SHOT_AIM = (Dimension('aim_angle', -0.6, 0.6, 24), Dimension('goal_dist', 1.0, SHOOT_DISTANCE, 3))
+"""shootGoal's aim (0.05 rad tiles over +-0.6 rad) and distance to the goal."""
+_SHOT_SPEED = Dimension('v', 0.0, 0.8, 4)
+"""shootGoal's speed in 0.2 m/s tiles over the speeds it is handed the ball at: half its game
+executions start at 0.4 m/s or more, where braking loses the ball, so the shot tells them apart
+and may drive on with the ball (0.6 of the top speed) while it aims."""
 _OMEGA = Dimension('omega', -PI, PI, 6)
 """Turn rate (rad/s), coarse: finer tiles over what turnBall commands (+-1 rad/s) kept it
 from learning within 1000 executions (0 % success against 97 %)."""
@@ -252,13 +259,13 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           success=_shot_position,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='dribbleBall', max_cycles=150),
-    Skill('shootGoal', (Dimension('aim_angle', -0.6, 0.6, 24),
-                        Dimension('goal_dist', 1.0, SHOOT_DISTANCE, 3)),
-          v_levels=(0.0,), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
+    Skill('shootGoal', (*_SHOT_AIM, _SHOT_SPEED),
+          v_levels=(0.0, 0.6), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
           applicable=lambda f: f.ball_in_fingers and f.goal_dist < SHOOT_DISTANCE,
           success=_scored,
           failure=_shot_missed,
-          scenario='shootGoal', max_cycles=150, pretrain_factor=4, kick_ends_choice=True),
+          scenario='shootGoalUnderWay', max_cycles=150, pretrain_factor=16,
+          kick_ends_choice=True),
     Skill('shootAway', (Dimension('own_goal_angle', -PI, PI, 12, wrap=True),
                         Dimension('own_goal_dist', 0.0, DANGER_DISTANCE, 6)),
           v_levels=(0.0, 0.1), omega_levels=(-0.22, -0.1, 0.0, 0.1, 0.22), kick=True,
@@ -283,14 +290,12 @@ APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state
 (the ablation's ``approach_while_stalled`` plays it)."""
-SHOOT_DRIVES_ON = replace(
-    SKILLS['shootGoal'], dims=(*SKILLS['shootGoal'].dims, Dimension('v', 0.0, 0.8, 4)),
-    v_levels=(0.0, 0.6), scenario='shootGoalUnderWay', pretrain_factor=16)
-"""Tried, not adopted (README, "Why shootGoal's game learning costs"): a shot that sees its
-speed (0.2 m/s tiles over the arrival speeds) and may drive on with the ball at 0.6 of the top
-speed instead of stopping (a robot braking from 0.4 m/s or more loses the ball), pre-trained
-handed the ball under way, 16x the budget (31 % success after 4000 executions, 36 % after
-8000, 58-90 % after 16000). The ablation's ``shoot_drives_on`` plays it."""
+SHOOT_AT_REST = replace(SKILLS['shootGoal'], dims=_SHOT_AIM, v_levels=(0.0,),
+                        scenario='shootGoal', pretrain_factor=4)
+"""shootGoal before it could drive on: blind to its speed, it only stops, pre-trained from rest
+(4x the budget). Handed the ball under way it brakes, and a robot braking from 0.4 m/s or more
+loses the ball (README, "Why shootGoal's game learning cost"). The ablation's
+``shoot_at_rest`` plays it."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

@@ -15,7 +15,7 @@ from learner_node.skills import (
     APPROACH_FITTED,
     APPROACH_WHILE_STALLED,
     DRIBBLE_TO_RANGE,
-    SHOOT_DRIVES_ON,
+    SHOOT_AT_REST,
     SKILL_NAMES,
 )
 from learner_node.trainer import pretrain, train
@@ -199,11 +199,11 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('dribbleBall', DRIBBLE_TO_RANGE),))),
         'approach_while_stalled': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_WHILE_STALLED),))),
-        # not changes taken back but ones tried and not adopted (README)
+        'shoot_at_rest': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('shootGoal', SHOOT_AT_REST),))),
+        # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
-        'shoot_drives_on': Setting('goalkeeper', AgentConfig(
-            skill_overrides=(('shootGoal', SHOOT_DRIVES_ON),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""

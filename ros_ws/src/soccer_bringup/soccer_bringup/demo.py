@@ -33,7 +33,8 @@ from soccer_ros2cli.api.graph import cli_node
 from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 
 PRETRAIN_EXECUTIONS = 1000
-"""Executions per skill of the headless pre-training (about 30 s for all seven here)."""
+"""Executions per skill of the headless pre-training, times each skill's ``pretrain_factor``
+(16,000 for shootGoal): 2-3 min for all seven here."""
 RUNNING = 25
 """Episodes the live line's running return and goal rate are taken over."""
 STRETCH = 50
