@@ -12,8 +12,9 @@ from sim_node.scenarios import SCENARIOS
 from sim_node.world import World
 
 # Measured (experiment skills, seeds 0-9, 100 greedy executions after 1000 pre-training
-# executions, 4000 for shootGoal): approachBall 0.98 (0.93-1.00), searchBall 0.98, turnBall 0.96
-# (0.84-1.00), dribbleBall 0.95 (0.88-1.00), shootGoal 0.83, shootAway 0.47, freeFromStall 1.00.
+# executions, 16000 for shootGoal): approachBall 0.97, searchBall 0.98, turnBall 0.96, dribbleBall
+# 0.95, shootGoal 0.79 handed the ball under way (0.55-0.89; seed 0 0.89), shootAway 0.49,
+# freeFromStall 1.00.
 THRESHOLDS = {'approachBall': 0.9, 'searchBall': 0.9, 'turnBall': 0.9, 'dribbleBall': 0.85,
               'shootGoal': 0.6, 'shootAway': 0.4, 'freeFromStall': 0.9}
 """dribbleBall's is lower since its goal is a shot position (aimed, not only in range)."""
