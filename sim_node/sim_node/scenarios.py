@@ -185,17 +185,18 @@ SHOT_DISTANCE = (1.5, 4.0)
 def shoot_goal(world: World) -> None:
     """Ball between the fingers 1.5 to 4 m in front of the goal, a static goalkeeper in it.
 
-    Facing the goal within 45 degrees, at rest (a shot from the robot under way lost the ball
-    at the first braking for the hand-coded shot and the learned alike).
+    Facing the goal within 45 degrees, at rest: the scenario of the shot before it could drive
+    on (the ablation's ``shoot_at_rest``), and the at-rest half of the shot's tests.
     """
     _shot(world, (0.0, 0.0))
 
 
 def shoot_goal_under_way(world: World) -> None:
-    """The scenario of shootGoal with the robot driving at a speed the others hand over at.
+    """The shot's scenario: ``shoot_goal`` with the robot driving at a hand-over speed.
 
     ``ARRIVAL_SPEED``: in the game half of shootGoal's executions start at 0.4 m/s or more,
-    where braking loses the ball. Tried with a shot that can drive on, not adopted (README).
+    where braking loses the ball (the hand-coded shot, which brakes, scores 28 % here), so the
+    shot sees its speed and may drive on with the ball.
     """
     _shot(world, ARRIVAL_SPEED)
 
