@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
+import threading
 import time
 from collections.abc import Callable
 
@@ -12,6 +15,7 @@ from conftest import ROS2, bridge_ports_args, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions, get_current_signal_handlers_options
 
 from soccer_bringup.processes import Child
 from worldmodel_node.node_support import run_node
@@ -120,3 +124,30 @@ def test_a_failure_while_running_is_raised(ros_domain: int,
     with pytest.raises(RuntimeError, match='a real failure'):
         run_node(lambda: Node('probe'), ['probe'])
     assert not rclpy.ok()
+
+
+def test_the_clean_up_runs_after_rclpys_signal_handling_has_ended(ros_domain: int) -> None:
+    """A Ctrl-C'd node is destroyed with rclpy's signal thread gone and SIGTERM held off.
+
+    That thread, still triggering guard conditions the executor's shutdown had freed, killed
+    the Foxglove bridge with SIGSEGV in CI.
+    """
+    seen: dict[str, object] = {}
+
+    class Probe(Node):
+        def __init__(self) -> None:
+            super().__init__('probe')
+            seen['handlers while running'] = get_current_signal_handlers_options()
+            threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+
+        def destroy_node(self) -> None:
+            seen['handlers while cleaning up'] = get_current_signal_handlers_options()
+            seen['sigterm while cleaning up'] = signal.getsignal(signal.SIGTERM)
+            super().destroy_node()
+
+    before = signal.getsignal(signal.SIGTERM)
+    assert run_node(Probe, ['probe']) == 0
+    assert seen == {'handlers while running': SignalHandlerOptions.ALL,
+                    'handlers while cleaning up': SignalHandlerOptions.NO,
+                    'sigterm while cleaning up': signal.SIG_IGN}
+    assert signal.getsignal(signal.SIGTERM) is before

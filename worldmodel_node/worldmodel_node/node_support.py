@@ -13,6 +13,7 @@ arguments it does not know, and turns a parameter override that does not fit
 from __future__ import annotations
 
 import faulthandler
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -27,6 +28,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import uninstall_signal_handlers
 from rclpy.timer import Timer
 from rclpy.utilities import remove_ros_args
 
@@ -168,8 +170,19 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         if rclpy.ok():
             raise
     finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        # rclpy's handlers hand each signal to a thread of rclpy's own, which triggers every
+        # executor's guard condition and shuts every context down. Left running beside the
+        # clean-up, it triggered a guard condition that the executor's shutdown had just freed
+        # (the foxglove_bridge's SIGSEGV in CI, made to happen under gdb by pausing that
+        # thread). Uninstalling them waits for that thread to end; SIGTERM is then ignored
+        # until the clean-up is done, as rclpy's handler did (a second Ctrl-C still raises).
+        uninstall_signal_handlers()
+        previous = signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        try:
+            executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     return 0
