@@ -25,12 +25,17 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
+from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
 
 SUBPROTOCOLS = ('foxglove.sdk.v1', 'foxglove.websocket.v1')
 MESSAGE_DATA = 0x01
 _MESSAGE_HEADER = struct.Struct('<BIQ')
 _UNKNOWN_CHANNEL = re.compile(r'Unknown channel ID: (\d+)')
+CLOSE_QUIET = 0.1
+"""Seconds without a frame after which a closing client believes the flow has ended."""
+CLOSE_DRAIN = 2.0
+"""Seconds a closing client takes frames at most before it sends its closing frame."""
 
 
 @dataclass(frozen=True)
@@ -136,7 +141,21 @@ class FoxgloveClient:
         return [m for m in self.messages if m.channel == channel]
 
     def close(self) -> None:
-        """Close the connection with the closing handshake (nothing if already closed)."""
+        """Unsubscribe, take what came, then close with the closing handshake.
+
+        websockets stops reading once 16 frames wait unread, so a subscribed client that
+        closed at once never read the server's closing frame and waited out websockets' 10 s
+        close timeout. What was on the way when it unsubscribed is taken until none comes for
+        ``CLOSE_QUIET`` s (at most ``CLOSE_DRAIN`` s). Nothing happens if already closed.
+        """
+        try:
+            if self._active:
+                self.unsubscribe(self._active)
+            deadline = time.monotonic() + CLOSE_DRAIN
+            while self.receive(CLOSE_QUIET) and time.monotonic() < deadline:
+                pass
+        except ConnectionClosed:
+            pass
         self._ws.close()
 
     def drop(self) -> None:
