@@ -6,6 +6,7 @@ even when the test fails; then no process of it may be left.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -27,7 +28,11 @@ from learner_node.experiments.cli import main
 from learner_node.experiments.executors import LOCAL, RayExecutor, ray_address
 from learner_node.experiments.runner import run_task
 
-pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
+
+COMMAND_TIMEOUT = 600.0
+"""Seconds for ``experiment fig1 --ray`` of ``SMALL``: about 60-130 s here, and it ran past 400 s
+once in a CI run beside two experiment workers."""
 
 SMALL = ['--seeds', '2', '--episodes', '4', '--pretrain', '10', '--workers', '2']
 """A small fig1: 2 seeds of its 3 variants, 4 episodes, 10 pre-training executions a skill."""
@@ -63,6 +68,9 @@ def ray_dir(monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
         ray.shutdown()
         left = not wait_until(lambda: not _ray_processes(temp_dir), timeout=60.0, interval=0.5)
         processes = _ray_processes(temp_dir)
+        for process in processes:  # reported below, but not left running
+            with contextlib.suppress(ProcessLookupError, ValueError):
+                os.kill(int(process.split(':')[0]), signal.SIGKILL)
         shutil.rmtree(temp_dir, ignore_errors=True)
     assert not left, f'Ray processes left: {processes}'
 
@@ -104,13 +112,20 @@ def test_local_ray_writes_the_pools_csvs(tmp_path: Path, ray_dir: Path) -> None:
 
     The command starts its own Ray and shuts it down; into a pipe its progress is short lines.
     """
-    run = subprocess.run([sys.executable, '-m', 'learner_node.experiments.cli', 'fig1', *SMALL,
-                          '--out', str(tmp_path / 'ray'), '--ray'],
-                         capture_output=True, text=True, timeout=400, check=False)
-    assert run.returncode == 0, run.stderr
-    assert 'fig1: 0/6 tasks, 2 running, 0 failed' in run.stderr
-    assert 'fig1: 6/6 tasks, 0 running, 0 failed' in run.stderr
-    assert run.stderr.count(' done in ') == 6 and '\r' not in run.stderr
+    command = subprocess.Popen([sys.executable, '-m', 'learner_node.experiments.cli', 'fig1',
+                                *SMALL, '--out', str(tmp_path / 'ray'), '--ray'],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    try:
+        _, stderr = command.communicate(timeout=COMMAND_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        os.killpg(command.pid, signal.SIGKILL)  # the command and the Ray it started
+        command.wait()
+        raise
+    assert command.returncode == 0, stderr
+    assert 'fig1: 0/6 tasks, 2 running, 0 failed' in stderr
+    assert 'fig1: 6/6 tasks, 0 running, 0 failed' in stderr
+    assert stderr.count(' done in ') == 6 and '\r' not in stderr
     assert main(['fig1', *SMALL, '--out', str(tmp_path / 'pool')]) == 0
     pool, on_ray = _csvs(tmp_path / 'pool' / 'fig1'), _csvs(tmp_path / 'ray' / 'fig1')
     assert len(pool) == 6 and on_ray == pool

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import signal
+import json
 import subprocess
-import threading
+import sys
 import time
 from collections.abc import Callable
 
@@ -15,7 +14,6 @@ from conftest import ROS2, bridge_ports_args, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions, get_current_signal_handlers_options
 
 from soccer_bringup.processes import Child
 from worldmodel_node.node_support import run_node
@@ -126,28 +124,40 @@ def test_a_failure_while_running_is_raised(ros_domain: int,
     assert not rclpy.ok()
 
 
-def test_the_clean_up_runs_after_rclpys_signal_handling_has_ended(ros_domain: int) -> None:
-    """A Ctrl-C'd node is destroyed with rclpy's signal thread gone and SIGTERM held off.
+PROBE = """
+import json, os, signal, threading
+from rclpy.node import Node
+from rclpy.signals import get_current_signal_handlers_options
+from worldmodel_node.node_support import run_node
+seen = {}
+class Probe(Node):
+    def __init__(self):
+        super().__init__('probe')
+        seen['running'] = get_current_signal_handlers_options().name
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+    def destroy_node(self):
+        seen['cleaning up'] = get_current_signal_handlers_options().name
+        seen['sigterm while cleaning up'] = signal.getsignal(signal.SIGTERM).name
+        super().destroy_node()
+seen['sigterm before'] = signal.getsignal(signal.SIGTERM).name
+seen['exit'] = run_node(Probe, ['probe'])
+seen['sigterm after'] = signal.getsignal(signal.SIGTERM).name
+print(json.dumps(seen))
+"""
+"""A node run by ``run_node`` in a fresh interpreter, Ctrl-C'd by itself; what it saw, JSON."""
 
-    That thread, still triggering guard conditions the executor's shutdown had freed, killed
-    the Foxglove bridge with SIGSEGV in CI.
+
+def test_the_clean_up_runs_after_rclpys_signal_handling_has_ended(
+        ros_env: dict[str, str]) -> None:
+    """A Ctrl-C'd node is destroyed with rclpy's signal handling ended and SIGTERM held off.
+
+    rclpy's signal thread, still triggering guard conditions the executor's shutdown had freed,
+    killed the Foxglove bridge with SIGSEGV in CI. In a process of its own: what other tests
+    did to pytest's signal handlers would change what rclpy reports.
     """
-    seen: dict[str, object] = {}
-
-    class Probe(Node):
-        def __init__(self) -> None:
-            super().__init__('probe')
-            seen['handlers while running'] = get_current_signal_handlers_options()
-            threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
-
-        def destroy_node(self) -> None:
-            seen['handlers while cleaning up'] = get_current_signal_handlers_options()
-            seen['sigterm while cleaning up'] = signal.getsignal(signal.SIGTERM)
-            super().destroy_node()
-
-    before = signal.getsignal(signal.SIGTERM)
-    assert run_node(Probe, ['probe']) == 0
-    assert seen == {'handlers while running': SignalHandlerOptions.ALL,
-                    'handlers while cleaning up': SignalHandlerOptions.NO,
-                    'sigterm while cleaning up': signal.SIG_IGN}
-    assert signal.getsignal(signal.SIGTERM) is before
+    result = subprocess.run([sys.executable, '-c', PROBE], capture_output=True, text=True,
+                            env=ros_env, timeout=60, cwd='/')
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == {
+        'sigterm before': 'SIG_DFL', 'running': 'ALL', 'cleaning up': 'NO',
+        'sigterm while cleaning up': 'SIG_IGN', 'exit': 0, 'sigterm after': 'SIG_DFL'}
