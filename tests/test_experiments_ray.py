@@ -40,17 +40,31 @@ VICTIM = ('handcoded', 1)
 """The (variant, seed) whose worker ``dying_task`` kills."""
 
 
-def _ray_processes(temp_dir: Path) -> list[str]:
-    """Command lines of the processes of the Ray instance in ``temp_dir`` and of Ray workers."""
-    found = []
+def _ray_processes(temp_dir: Path) -> dict[int, str]:
+    """The Ray instance's processes in ``temp_dir`` and Ray workers: pid -> command line."""
+    found = {}
     for proc in Path('/proc').iterdir():
         try:
             cmdline = (proc / 'cmdline').read_bytes().replace(b'\0', b' ').decode()
         except (OSError, ValueError):
             continue
         if str(temp_dir) in cmdline or cmdline.startswith('ray::'):
-            found.append(f'{proc.name}: {cmdline[:120]}')
+            found[int(proc.name)] = cmdline[:120]
     return found
+
+
+def _started_by_the_test(pid: int, temp_dir: Path) -> bool:
+    """Whether a process belongs to the test's Ray: it holds a file open in ``temp_dir``.
+
+    A Ray agent's command line (``ray::DashboardAgent``) does not name the directory, nor does
+    its environment, but its logs are there; a ``ray::`` process of another Ray on the machine
+    is not the test's to kill.
+    """
+    try:
+        opened = [os.readlink(fd) for fd in (Path('/proc') / str(pid) / 'fd').iterdir()]
+    except OSError:
+        return False
+    return any(path.startswith(f'{temp_dir}/') for path in opened)
 
 
 @pytest.fixture
@@ -68,9 +82,10 @@ def ray_dir(monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
         ray.shutdown()
         left = not wait_until(lambda: not _ray_processes(temp_dir), timeout=60.0, interval=0.5)
         processes = _ray_processes(temp_dir)
-        for process in processes:  # reported below, but not left running
-            with contextlib.suppress(ProcessLookupError, ValueError):
-                os.kill(int(process.split(':')[0]), signal.SIGKILL)
+        for pid in processes:  # reported below, but not left running
+            if _started_by_the_test(pid, temp_dir):
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
         shutil.rmtree(temp_dir, ignore_errors=True)
     assert not left, f'Ray processes left: {processes}'
 
@@ -118,7 +133,7 @@ def test_local_ray_writes_the_pools_csvs(tmp_path: Path, ray_dir: Path) -> None:
                                start_new_session=True)
     try:
         _, stderr = command.communicate(timeout=COMMAND_TIMEOUT)
-    except subprocess.TimeoutExpired:
+    except BaseException:  # a timeout, the test's own timeout, Ctrl-C
         os.killpg(command.pid, signal.SIGKILL)  # the command and the Ray it started
         command.wait()
         raise
