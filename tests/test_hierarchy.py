@@ -19,8 +19,10 @@ from learner_node.skills import (
     SKILLS,
     STEP_REWARD,
     SUCCESS_REWARD,
+    TURN_DRIVES_ON,
 )
 from learner_node.trainer import play_episode, run_skill
+from sim_node.scenarios import reset
 from sim_node.world import World
 from worldmodel_node.features import Features
 
@@ -202,6 +204,42 @@ def test_a_replaced_skill_decides_where_it_applies_and_when_it_ends() -> None:
     new.reset_progress(unaimed)
     assert new.judge(unaimed, kicked=False) == 'running'
     assert new.judge(aimed, kicked=False) == 'success'
+
+
+def _held_for(world: World, v0: float, plan: list[float]) -> int:
+    """Cycles a robot handed the ball at ``v0`` m/s keeps it, commanded ``plan``'s speeds."""
+    world.place_robot(world.learner, 0.0, 0.0, 0.0, v=v0)
+    world.place_ball(*world.ball_in_front(world.learner), vx=v0)
+    world.start_episode()
+    for cycle, v in enumerate(plan):
+        if not world.step(v, 0.0).ball_in_fingers:
+            return cycle
+    return len(plan)
+
+
+def test_the_turn_that_drives_on_keeps_a_ball_handed_over_under_way() -> None:
+    """The adopted turn's speeds lose a ball handed over at 0.6 m/s; the drive-on turn's keep it.
+
+    The drive-on turn slows down in steps the ball follows (0.6, then 0.45, then 0.3), sees
+    its speed, and is pre-trained under way; the adopted turn is pre-trained at rest.
+    """
+    world, turn = World(seed=0), SKILLS['turnBall']
+    assert _held_for(world, 0.6, [max(turn.v_levels)] * 10) < 4
+    steps = [0.6] * 5 + [0.45] * 10 + [0.3] * 10
+    assert set(steps) == set(TURN_DRIVES_ON.v_levels)
+    assert _held_for(world, 0.6, steps) == len(steps)
+    assert _held_for(world, 0.6, [0.3] * 10) < 4
+    held = dict(ball_in_fingers=True, goal_angle=2.0, goal_left_angle=2.1,
+                goal_right_angle=1.9)
+    assert (TURN_DRIVES_ON.state(Features(**held, v=0.2))
+            != TURN_DRIVES_ON.state(Features(**held, v=0.6)))
+    speeds = set()
+    for _ in range(20):
+        assert reset(world, TURN_DRIVES_ON.scenario).ball_in_fingers
+        speeds.add(round(world.learner.v, 3))
+    assert len(speeds) > 10 and max(speeds) > 0.5
+    reset(world, turn.scenario)
+    assert world.learner.v == 0.0
 
 
 def test_the_shot_sees_its_speed_and_is_pre_trained_under_way() -> None:

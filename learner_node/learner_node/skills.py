@@ -209,10 +209,10 @@ def _in_turn_domain(f: Features) -> bool:
 _V = Dimension('v', -1.0, 1.0, 4)
 _SHOT_AIM = (Dimension('aim_angle', -0.6, 0.6, 24), Dimension('goal_dist', 1.0, SHOOT_DISTANCE, 3))
 """shootGoal's aim (0.05 rad tiles over +-0.6 rad) and distance to the goal."""
-_SHOT_SPEED = Dimension('v', 0.0, 0.8, 4)
-"""shootGoal's speed in 0.2 m/s tiles over the speeds it is handed the ball at: half its game
-executions start at 0.4 m/s or more, where braking loses the ball, so the shot tells them apart
-and may drive on with the ball (0.6 of the top speed) while it aims."""
+_HELD_SPEED = Dimension('v', 0.0, 0.8, 4)
+"""The speed of a robot handed the ball, in 0.2 m/s tiles over the hand-over speeds: half of
+shootGoal's game executions start at 0.4 m/s or more, where braking loses the ball, so the shot
+tells them apart and may drive on with the ball (0.6 of the top speed) while it aims."""
 _OMEGA = Dimension('omega', -PI, PI, 6)
 """Turn rate (rad/s), coarse: finer tiles over what turnBall commands (+-1 rad/s) kept it
 from learning within 1000 executions (0 % success against 97 %)."""
@@ -259,7 +259,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           success=_shot_position,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='dribbleBall', max_cycles=150),
-    Skill('shootGoal', (*_SHOT_AIM, _SHOT_SPEED),
+    Skill('shootGoal', (*_SHOT_AIM, _HELD_SPEED),
           v_levels=(0.0, 0.6), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
           applicable=lambda f: f.ball_in_fingers and f.goal_dist < SHOOT_DISTANCE,
           success=_scored,
@@ -290,6 +290,17 @@ APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state
 (the ablation's ``approach_while_stalled`` plays it)."""
+TURN_DRIVES_ON = replace(
+    SKILLS['turnBall'], dims=(SKILLS['turnBall'].dims[0], _OMEGA, _HELD_SPEED),
+    v_levels=(0.3, 0.45, 0.6), scenario='turnBallUnderWay', pretrain_factor=3)
+"""turnBall that may drive on with the ball: handed it under way (approachBall hands over at a
+median 0.45 m/s), it sees its speed in 0.2 m/s tiles and slows down in steps a held ball
+follows (from 0.6 m/s a command of 0.45 keeps it, 0.3 loses it in 3 cycles; from rest every
+level keeps it at the turn rates offered), pre-trained under way, 3x the budget (seed 0: 2 %
+success after 1250 executions, 77 % after 1750, 90 % after 2000). As many actions as before:
+with the old levels 0.1 and 0.2 kept beside these it learned nothing in 4000 executions. Tried,
+not adopted: in the game it succeeds more often, and the return does not follow (README). The
+ablation's ``turn_drives_on`` plays it."""
 SHOOT_AT_REST = replace(SKILLS['shootGoal'], dims=_SHOT_AIM, v_levels=(0.0,),
                         scenario='shootGoal', pretrain_factor=4)
 """shootGoal before it could drive on: blind to its speed, it only stops, pre-trained from rest

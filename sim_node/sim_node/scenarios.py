@@ -144,10 +144,23 @@ def search_ball(world: World) -> None:
 
 def turn_ball(world: World) -> None:
     """Ball between the fingers, the learner facing more than 90 degrees away from the goal."""
+    _turn(world, (0.0, 0.0))
+
+
+def turn_ball_under_way(world: World) -> None:
+    """``turn_ball`` with the robot driving at a hand-over speed (``ARRIVAL_SPEED``).
+
+    The scenario of ``TURN_DRIVES_ON`` (learner_node's skills): in the game approachBall hands
+    turnBall the ball at a median 0.45 m/s, where braking to the turn's 0.3 m/s loses it.
+    """
+    _turn(world, ARRIVAL_SPEED)
+
+
+def _turn(world: World, speed: tuple[float, float]) -> None:
     def heading(x: float, y: float) -> float:
         offset = _uniform(world, math.pi / 2, math.pi) * (1 if world.rng.random() < 0.5 else -1)
         return _goal_angle(world, x, y) + offset
-    _ball_with_learner(world, (-2.0, 2.5), heading)
+    _ball_with_learner(world, (-2.0, 2.5), heading, speed)
 
 
 DRIBBLE_X = (-3.0, 1.0)
@@ -268,6 +281,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('approachBall', 'approach a still ball in view', 20.0, approach_ball),
     Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
     Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
+    Scenario('turnBallUnderWay', 'turn with the ball towards the goal, handed it under way',
+             15.0, turn_ball_under_way),
     Scenario('dribbleBall', 'dribble the ball to a shot position', 25.0, dribble_ball),
     Scenario('dribbleBallNear', 'dribble the ball from at most 6.5 m (the old scenario)', 25.0,
              dribble_ball_near),

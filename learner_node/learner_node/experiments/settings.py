@@ -17,6 +17,7 @@ from learner_node.skills import (
     DRIBBLE_TO_RANGE,
     SHOOT_AT_REST,
     SKILL_NAMES,
+    TURN_DRIVES_ON,
 )
 from learner_node.trainer import pretrain, train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
@@ -204,6 +205,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
+        'turn_drives_on': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('turnBall', TURN_DRIVES_ON),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
