@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 import rclpy
@@ -19,6 +20,9 @@ from listeners import Listener, Watcher
 
 from soccer_bringup.processes import Child
 from soccer_ros2cli.api.ament import apply_graph_defaults
+
+if TYPE_CHECKING:
+    from sim_node.world import World
 
 ROOT = Path(__file__).resolve().parent.parent
 VENV_BIN = Path(sys.executable).parent
@@ -83,6 +87,18 @@ def wait_until(condition: Callable[[], bool], timeout: float, interval: float = 
             return False
         time.sleep(interval)
     return True
+
+
+def carried(world: World, v0: float, speeds: list[float]) -> list[bool]:
+    """Whether the ball is between the learner's fingers after each cycle, straight ahead.
+
+    The learner starts at ``v0`` m/s with the ball rolling along in its fingers, then is
+    commanded each of ``speeds`` (m/s) in turn, without turning: braking loses the ball.
+    """
+    world.place_robot(world.learner, 0.0, 0.0, 0.0, v=v0)
+    world.place_ball(*world.ball_in_front(world.learner), vx=v0)
+    world.start_episode()
+    return [world.step(v, 0.0).ball_in_fingers for v in speeds]
 
 
 @pytest.fixture

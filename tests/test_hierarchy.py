@@ -6,6 +6,7 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from conftest import carried
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import (
@@ -206,17 +207,6 @@ def test_a_replaced_skill_decides_where_it_applies_and_when_it_ends() -> None:
     assert new.judge(aimed, kicked=False) == 'success'
 
 
-def _held_for(world: World, v0: float, plan: list[float]) -> int:
-    """Cycles a robot handed the ball at ``v0`` m/s keeps it, commanded ``plan``'s speeds."""
-    world.place_robot(world.learner, 0.0, 0.0, 0.0, v=v0)
-    world.place_ball(*world.ball_in_front(world.learner), vx=v0)
-    world.start_episode()
-    for cycle, v in enumerate(plan):
-        if not world.step(v, 0.0).ball_in_fingers:
-            return cycle
-    return len(plan)
-
-
 def test_the_turn_that_drives_on_keeps_a_ball_handed_over_under_way() -> None:
     """The adopted turn's speeds lose a ball handed over at 0.6 m/s; the drive-on turn's keep it.
 
@@ -224,11 +214,11 @@ def test_the_turn_that_drives_on_keeps_a_ball_handed_over_under_way() -> None:
     its speed, and is pre-trained under way; the adopted turn is pre-trained at rest.
     """
     world, turn = World(seed=0), SKILLS['turnBall']
-    assert _held_for(world, 0.6, [max(turn.v_levels)] * 10) < 4
+    assert not all(carried(world, 0.6, [max(turn.v_levels)] * 10)[:4])
     steps = [0.6] * 5 + [0.45] * 10 + [0.3] * 10
     assert set(steps) == set(TURN_DRIVES_ON.v_levels)
-    assert _held_for(world, 0.6, steps) == len(steps)
-    assert _held_for(world, 0.6, [0.3] * 10) < 4
+    assert all(carried(world, 0.6, steps))
+    assert not all(carried(world, 0.6, [0.3] * 10)[:4])
     held = dict(ball_in_fingers=True, goal_angle=2.0, goal_left_angle=2.1,
                 goal_right_angle=1.9)
     assert (TURN_DRIVES_ON.state(Features(**held, v=0.2))

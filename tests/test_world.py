@@ -10,6 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pymunk
 import pytest
+from conftest import carried
 
 from sim_node import bodies
 from sim_node.config import (
@@ -371,17 +372,10 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
 def test_a_robot_carrying_the_ball_loses_it_braking_and_keeps_it_driving_on() -> None:
     """Why shootGoal can drive on: the ball rolls on out of the fingers of a robot that brakes."""
     world = World(seed=0)
-
-    def held(v0: float, command: float) -> list[bool]:
-        world.place_robot(world.learner, 0.0, 0.0, 0.0, v=v0)
-        world.place_ball(*world.ball_in_front(world.learner), vx=v0)
-        world.start_episode()
-        return [world.step(command, 0.0).ball_in_fingers for _ in range(6)]
-
-    assert all(held(0.2, 0.0))
+    assert all(carried(world, 0.2, [0.0] * 6))
     for v0 in (0.4, 0.6):
-        assert not any(held(v0, 0.0)[3:]), v0
-        assert all(held(v0, v0)), v0
+        assert not any(carried(world, v0, [0.0] * 6)[3:]), v0
+        assert all(carried(world, v0, [v0] * 6)), v0
 
 
 def test_a_shot_under_way_starts_at_the_arrival_speeds_and_the_shot_at_rest() -> None:

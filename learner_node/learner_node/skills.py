@@ -216,6 +216,8 @@ tells them apart and may drive on with the ball (0.6 of the top speed) while it 
 _OMEGA = Dimension('omega', -PI, PI, 6)
 """Turn rate (rad/s), coarse: finer tiles over what turnBall commands (+-1 rad/s) kept it
 from learning within 1000 executions (0 % success against 97 %)."""
+_TURN_AIM = Dimension('aim_angle', -PI, PI, 16, wrap=True)
+"""turnBall's aim, over the full circle in 22.5 degree tiles (it starts up to 180 degrees off)."""
 _DRIBBLE_OMEGA = Dimension('omega', -1.0, 1.0, 6)
 """Turn rate (rad/s) over what dribbleBall commands (at most about 0.3 rad/s)."""
 _AHEAD = Dimension('ball_angle', -PI / 2, PI / 2, 12)
@@ -245,7 +247,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           success=lambda f, p: _ball_seen(f),
           failure=lambda f, p: False,
           scenario='searchBall', max_cycles=150),
-    Skill('turnBall', (Dimension('aim_angle', -PI, PI, 16, wrap=True), _OMEGA, _V),
+    Skill('turnBall', (_TURN_AIM, _OMEGA, _V),
           v_levels=(0.1, 0.2, 0.3), omega_levels=(-0.25, -0.15, -0.05, 0.0, 0.05, 0.15, 0.25),
           kick=False,
           applicable=_in_turn_domain,
@@ -291,7 +293,7 @@ APPROACH_WHILE_STALLED = replace(
 """approachBall applying while stalled, as before it stopped applying in its own failure state
 (the ablation's ``approach_while_stalled`` plays it)."""
 TURN_DRIVES_ON = replace(
-    SKILLS['turnBall'], dims=(SKILLS['turnBall'].dims[0], _OMEGA, _HELD_SPEED),
+    SKILLS['turnBall'], dims=(_TURN_AIM, _OMEGA, _HELD_SPEED),
     v_levels=(0.3, 0.45, 0.6), scenario='turnBallUnderWay', pretrain_factor=3)
 """turnBall that may drive on with the ball: handed it under way (approachBall hands over at a
 median 0.45 m/s), it sees its speed in 0.2 m/s tiles and slows down in steps a held ball
