@@ -97,11 +97,11 @@ def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
 def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch
                                                                ) -> None:
-    path = tmp_path / 'v4.npz'
-    monkeypatch.setattr(checkpoint, 'VERSION', 4)
+    path = tmp_path / 'v5.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 5)
     save(HierarchicalAgent(), path)
     monkeypatch.undo()
-    with pytest.raises(CheckpointError, match=r'version 4, this learner reads version 5 .*'
+    with pytest.raises(CheckpointError, match=r'version 5, this learner reads version 6 .*'
                                               'pre-train again'):
         load(HierarchicalAgent(), path)
 

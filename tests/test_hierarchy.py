@@ -10,8 +10,10 @@ from conftest import carried
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import (
+    APPROACH_ANY_SPEED,
     APPROACH_DIMS,
     APPROACH_DIMS_FITTED,
+    APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     DRIBBLE_TO_RANGE,
     FAILURE_REWARD,
@@ -230,6 +232,23 @@ def test_the_turn_that_drives_on_keeps_a_ball_handed_over_under_way() -> None:
     assert len(speeds) > 10 and max(speeds) > 0.5
     reset(world, turn.scenario)
     assert world.learner.v == 0.0
+
+
+def test_an_approach_that_reaches_the_ball_too_fast_fails() -> None:
+    """Above the hand-over speed the approach has failed.
+
+    The approach taken back drove on from there; the one tried at any speed is done.
+    """
+    held = dict(ball_in_fingers=True, ball_visible=True, ball_dist=0.1)
+    adopted = SKILLS['approachBall']
+    expected = {(adopted, 0.55): 'success', (adopted, 0.9): 'failure',
+                (APPROACH_DRIVES_ON, 0.55): 'success', (APPROACH_DRIVES_ON, 0.9): 'running',
+                (APPROACH_ANY_SPEED, 0.55): 'success', (APPROACH_ANY_SPEED, 0.9): 'success'}
+    for (skill, v), outcome in expected.items():
+        runner = HierarchicalAgent(AgentConfig(
+            skill_overrides=(('approachBall', skill),))).skills['approachBall']
+        runner.reset_progress(Features(ball_visible=True, ball_dist=1.0))
+        assert runner.judge(Features(**held, v=v), kicked=False) == outcome, (skill, v)
 
 
 def test_the_shot_sees_its_speed_and_is_pre_trained_under_way() -> None:

@@ -28,12 +28,14 @@ from learner_node.linear import LearningParams
 from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 5
+VERSION = 6
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over). 3: each skill's features are recorded and
 checked on load (``AgentConfig.skill_overrides`` can change them). 4: dribbleBall's goal is a
 shot position (aimed), and its scenario reaches 7.5 m: its values of version 3 mean something
 else. 5: shootGoal sees its speed and may drive on with the ball (three features, two speeds).
+6: approachBall fails when it reaches the ball too fast to hand over: its values of version 5
+learned to drive on from there.
 """
 
 

@@ -184,6 +184,23 @@ def _approach_applies(f: Features) -> bool:
     return _ball_seen(f) and not f.ball_in_fingers and not f.stalled
 
 
+def _lost_or_stalled(f: Features, p: Progress) -> bool:
+    """The ball out of sight and memory, or a stall."""
+    return (not _ball_seen(f) and not f.ball_in_fingers) or f.stalled
+
+
+def _approach_failed(f: Features, p: Progress) -> bool:
+    """The approach failed: the ball lost, a stall, or the ball reached too fast to hand over.
+
+    A ball reached above ``HANDOVER_SPEED`` is not possession: the approach that drove on with
+    it until slow enough (``APPROACH_DRIVES_ON``) carried it towards whatever was ahead, its own
+    goal too (29 of 50 own goals traced, README). Its speed tiles are 0.5 m/s wide, so holding
+    the ball at 0.65 m/s shares 6 of 8 tiles with holding it at 0.55, a success. Ended here, the
+    choice is made again with the ball in the fingers, and the approach learns to arrive slower.
+    """
+    return _lost_or_stalled(f, p) or (f.ball_in_fingers and f.v > HANDOVER_SPEED)
+
+
 def _in_dribble_domain(f: Features) -> bool:
     return f.ball_in_fingers and f.goal_dist >= SHOOTING_RANGE
 
@@ -238,7 +255,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           kick=False,
           applicable=_approach_applies,
           success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
-          failure=lambda f, p: (not _ball_seen(f) and not f.ball_in_fingers) or f.stalled,
+          failure=_approach_failed,
           scenario='approachBall', max_cycles=150),
     Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                          Dimension('theta', -PI, PI, 8, wrap=True)),
@@ -292,6 +309,14 @@ APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state
 (the ablation's ``approach_while_stalled`` plays it)."""
+APPROACH_DRIVES_ON = replace(SKILLS['approachBall'], failure=_lost_or_stalled)
+"""approachBall before a ball reached too fast failed it: it drove on with the ball until slow
+enough to hand it over (the ablation's ``approach_drives_on_too_fast`` plays it)."""
+APPROACH_ANY_SPEED = replace(SKILLS['approachBall'],
+                             success=lambda f, p: f.ball_in_fingers)
+"""approachBall done once the ball is between the fingers, at any speed: the skills that take
+over slow down themselves (with ``TURN_DRIVES_ON``, the ablation's
+``approach_any_speed_turn_drives_on``)."""
 TURN_DRIVES_ON = replace(
     SKILLS['turnBall'], dims=(_TURN_AIM, _OMEGA, _HELD_SPEED),
     v_levels=(0.3, 0.45, 0.6), scenario='turnBallUnderWay', pretrain_factor=3)

@@ -106,7 +106,7 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                          GREEDY_TITLES[name])
     if name == 'ablation':
         return plot_bars({'goals per minute': numbers}, {}, 'goals per minute of game time',
-                         path, f'Ablation: each change taken back, or a design tried (last '
+                         path, f'Ablation: each change taken back, or a design tried\n(last '
                          f'{summary["window"]} of the goalkeeper episodes)')
     return plot_bars({'goals per minute': numbers}, {'goals per minute': PAPER_GOALS},
                      'goals per minute of game time', path,

@@ -12,6 +12,8 @@ from dataclasses import dataclass, replace
 from learner_node.driver import EpisodeSummary
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
 from learner_node.skills import (
+    APPROACH_ANY_SPEED,
+    APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     APPROACH_WHILE_STALLED,
     DRIBBLE_TO_RANGE,
@@ -202,11 +204,15 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_WHILE_STALLED),))),
         'shoot_at_rest': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('shootGoal', SHOOT_AT_REST),))),
+        'approach_drives_on_too_fast': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_DRIVES_ON),))),
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
         'turn_drives_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('turnBall', TURN_DRIVES_ON),))),
+        'approach_any_speed_turn_drives_on': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_ANY_SPEED), ('turnBall', TURN_DRIVES_ON)))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
