@@ -14,9 +14,10 @@ from conftest import ROS2, bridge_ports_args, wait_until
 from diagnostic_msgs.msg import DiagnosticArray
 from listeners import Watcher
 from rclpy.node import Node
+from rclpy.task import Task
 
 from soccer_bringup.processes import Child
-from worldmodel_node.node_support import run_node
+from worldmodel_node.node_support import _unraisable, run_node
 from worldmodel_node.topics import DIAGNOSTICS
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
@@ -161,3 +162,16 @@ def test_the_clean_up_runs_after_rclpys_signal_handling_has_ended(
     assert json.loads(result.stdout) == {
         'sigterm before': 'SIG_DFL', 'running': 'ALL', 'cleaning up': 'NO',
         'sigterm while cleaning up': 'SIG_IGN', 'exit': 0, 'sigterm after': 'SIG_DFL'}
+
+
+def test_only_rclpy_s_half_built_task_is_kept_quiet(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A Task left without attributes by a Ctrl-C in its __init__ is dropped; others reported."""
+    reported: list[object] = []
+    monkeypatch.setattr(sys, '__unraisablehook__', reported.append)
+    with pytest.raises(AttributeError):
+        Task.__new__(Task).__del__()
+    half_built = type('Report', (), {'object': Task.__del__, 'exc_value': AttributeError('x')})
+    other = type('Report', (), {'object': print, 'exc_value': AttributeError('y')})
+    _unraisable(half_built)
+    _unraisable(other)
+    assert reported == [other]

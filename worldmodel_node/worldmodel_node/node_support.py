@@ -29,6 +29,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import uninstall_signal_handlers
+from rclpy.task import Task
 from rclpy.timer import Timer
 from rclpy.utilities import remove_ros_args
 
@@ -136,6 +137,17 @@ def _help(make_node: Callable[[], Node], program: str) -> int:
     return 0
 
 
+def _unraisable(report: sys.UnraisableHookArgs) -> None:
+    """Drop rclpy's half-built Task at Ctrl-C; report every other unraisable exception.
+
+    A Ctrl-C inside ``rclpy.task.Task.__init__`` (the executor builds one per callback) leaves
+    a Task without ``_exception``, whose ``__del__`` then raises AttributeError (seen once in
+    CI, robot_bridge): rclpy's defect, not the node's, and nothing is lost.
+    """
+    if not (report.object is Task.__del__ and isinstance(report.exc_value, AttributeError)):
+        sys.__unraisablehook__(report)
+
+
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Initialise rclpy, build the node, spin until Ctrl-C/SIGTERM, clean up; exit status 0."""
     args = list(args) if args is not None else list(sys.argv)
@@ -150,6 +162,7 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     # A crash in native code (Fast DDS, pymunk, the Foxglove SDK) prints every thread's Python
     # stack into the process's stderr before it dies, so that a segfault says where it was.
     faulthandler.enable(file=sys.__stderr__)
+    sys.unraisablehook = _unraisable
     rclpy.init(args=args)
     node = None
     # Made before the node, which says it is ready: a Ctrl-C inside an executor's construction
