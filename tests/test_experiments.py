@@ -32,6 +32,7 @@ from learner_node.experiments import (
     summarise_fig3,
     summarise_table1,
 )
+from learner_node.experiments.claims import demo_window, summarise_demo
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
@@ -196,6 +197,42 @@ def test_table1_shares_on_known_choices() -> None:
     swapped = {(('strong_kicker' if v == 'normal_kicker' else 'normal_kicker'), s): t
                for (v, s), t in results.items()}
     assert [c['holds'] for c in summarise_table1(swapped)['claims']] == [False, False]
+
+
+def test_demo_claims_compare_each_seeds_last_episodes_with_its_first() -> None:
+    results = {}
+    for seed in range(4):
+        # 150 episodes of 200 cycles (20 s): 5 goals in the first 50, 10 + seed in the last 50.
+        goals = np.zeros(150)
+        goals[:5], goals[100:110 + seed] = 1.0, 1.0
+        returns = np.where(goals > 0, 80.0, -20.0)
+        results[('learner', seed)] = synthetic(150, steps=200.0, goals_for=goals,
+                                               goals_against=float(seed == 0), **{
+                                                   'return': returns})
+    summary = summarise_demo(results)
+    assert summary['window'] == 50 == demo_window(150) and demo_window(30) == 10
+    returns, rates, described = summary['claims']
+    # first: 5 goals of +80 and 45 timeouts of -20 = -10 an episode; last: 10 + seed goals.
+    assert returns['numbers']['first']['mean'] == pytest.approx(-10.0)
+    assert returns['numbers']['last']['mean'] == pytest.approx(-20.0 + 100.0 * 11.5 / 50)
+    assert returns['holds'] is True and rates['holds'] is True
+    # 5 goals in 50 x 20 s = 1000 s: 0.3 a minute.
+    assert rates['numbers']['first']['mean'] == pytest.approx(0.3)
+    assert described['numbers']['against_per_episode']['mean'] == pytest.approx(0.25)
+    assert described['test'] is None
+    results = {k: {**t, 'return': t['return'][::-1].copy()} for k, t in results.items()}
+    assert summarise_demo(results)['claims'][0]['holds'] is False  # worse late: fails
+
+
+def test_a_setting_cuts_its_episodes_at_its_own_timeout() -> None:
+    setting = VARIANTS['demo']['learner']
+    episodes = play(setting, Task('demo', 'learner', 0, 6, pretrain=5))
+    # 20 s at 10 Hz, and the state the time limit is seen in (counted in every episode)
+    assert max(e.steps for e in episodes) <= 201 and 'TIMEOUT' in {e.reason for e in episodes}
+    with pytest.raises(ValueError, match='episode_timeout needs a learner'):
+        Setting('goalkeeper', episode_timeout=20.0)
+    with pytest.raises(ValueError, match='positive'):
+        Setting('goalkeeper', AgentConfig(), episode_timeout=0.0)
 
 
 def test_fig2_claims_on_crossing_curves() -> None:

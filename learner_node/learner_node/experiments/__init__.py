@@ -22,6 +22,9 @@
 - ``goals``: goals per minute of game time against the static goalkeeper: the learner while it
   learns (``--episodes``), the same learner playing as many episodes greedily afterwards (no
   exploration, no learning), the hand-coded player at full speed and at 1/3 speed.
+- ``demo``: ``make demo``'s game over seeds, headless: the learner (both levels learning,
+  pre-trained as the demo is) in 150 static-goalkeeper episodes of 20 s, its last 50 episodes
+  against its first 50 in return and in goals per minute.
 
 Each (variant, seed) is one task, run in worker processes (``--workers``) or as a Ray task
 (``--ray``: this machine's own Ray or a cluster's), each from its own seeds (pre-training

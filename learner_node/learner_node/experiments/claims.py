@@ -292,6 +292,49 @@ ABLATION_REFERENCE = 'all_changes'
 design tried and not adopted."""
 
 
+DEMO_WINDOW = 50
+"""Episodes at the start and at the end of ``make demo`` that it and ``experiment demo``
+compare."""
+DEMO_SMOOTHING = 25
+"""Episodes in the moving mean of the demo's live line and of ``experiment demo``'s figure."""
+
+
+def demo_window(episodes: int) -> int:
+    """Episodes compared at each end of a demo of ``episodes``: ``DEMO_WINDOW``, or a third."""
+    return min(DEMO_WINDOW, max(1, episodes // 3))
+
+
+def goals_per_minute(goals: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    """Goals per minute of game time of each row's episodes (one row per seed)."""
+    return goals.sum(axis=1) / (steps.sum(axis=1) * CYCLE_DT / 60.0)
+
+
+def summarise_demo(results: Results) -> dict:
+    """``make demo``'s game over seeds: the last episodes beat the first, in return and goals.
+
+    Paired by seed (the same learner early and late), one-sided.
+    """
+    returns, goals, steps = (seed_curves(results, 'learner', c)
+                             for c in ('return', 'goals_for', 'steps'))
+    window = demo_window(returns.shape[1])
+    first, last = _first_last(returns, window)
+    early = goals_per_minute(goals[:, :window], steps[:, :window])
+    late = goals_per_minute(goals[:, -window:], steps[:, -window:])
+    claims = [
+        _claim(f'the learner returns more over its last {window} episodes than over its first '
+               f'{window}', _intervals({'first': first, 'last': last}),
+               greater_paired(last, first)),
+        _claim(f'the learner scores more goals per minute over its last {window} episodes than '
+               f'over its first {window}', _intervals({'first': early, 'last': late}),
+               greater_paired(late, early)),
+        _claim('goals per minute over all the episodes, and goals against per episode '
+               '(descriptive)', _intervals({'goals_per_minute': goals_per_minute(goals, steps),
+                                            'against_per_episode': seed_curves(
+                                                results, 'learner', 'goals_against').mean(
+                                                axis=1)}), None)]
+    return {'claims': claims, 'window': window}
+
+
 def summarise_ablation(results: Results) -> dict:
     """Each change taken back (or a design tried) against all of them together.
 
@@ -364,7 +407,7 @@ SUMMARIES: dict[str, Callable[[Results], dict]] = {
     'fig1': summarise_fig1, 'crossed': summarise_crossed, 'swapped': summarise_swapped,
     'fig2': summarise_fig2,
     'table1': summarise_table1, 'fig3': summarise_fig3, 'goals': summarise_goals,
-    'ablation': summarise_ablation}
+    'demo': summarise_demo, 'ablation': summarise_ablation}
 
 
 def handcoded_baseline(results: Results) -> tuple[str, float]:

@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from learner_node.experiments.claims import (
+    DEMO_SMOOTHING,
     FIG3_VARIANTS,
     PAPER_GOALS,
     PAPER_TABLE1,
@@ -22,6 +23,7 @@ from learner_node.experiments.claims import (
     shoot_goal_curves,
 )
 from learner_node.experiments.results import Results, seed_curves
+from learner_node.experiments.settings import DEMO_EPISODE_TIMEOUT
 from learner_node.plots import save_episode_plot, save_png
 from learner_node.stats import band, smoothed, smoothed_ratio
 
@@ -95,6 +97,11 @@ def plot_experiment(name: str, results: Results, summary: dict, directory: Path)
                   for v in FIG3_VARIANTS}
         return plot_curves(series, None, f'shootGoal return per execution ({SMOOTHING} '
                            f'episodes)', path, 'Skill shootGoal in the goalkeeper game')
+    if name == 'demo':
+        return plot_curves({'learner': smoothed(seed_curves(results, 'learner'), DEMO_SMOOTHING)},
+                           None, f'return (mean of {DEMO_SMOOTHING} episodes)', path,
+                           f'make demo over seeds: the static goalkeeper, '
+                           f'{DEMO_EPISODE_TIMEOUT:g} s episodes')
     if name == 'table1':
         return plot_bars(summary['table_percent'], PAPER_TABLE1,
                          '% of the choices while owning the ball', path,

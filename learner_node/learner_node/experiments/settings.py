@@ -67,8 +67,13 @@ class Setting:
     """With ``greedy_after``: these skills play the greedy episodes with the weights they had
     after pre-training, what the game's learning did to them undone; the selector and the
     other skills are the learner's after its game. It swaps one skill at a time."""
+    episode_timeout: float | None = None
+    """Simulated seconds per game episode (a learner only); None: the scenario's own."""
 
     def __post_init__(self) -> None:
+        if self.episode_timeout is not None and not (self.agent and self.episode_timeout > 0):
+            raise ValueError('Setting: episode_timeout needs a learner (agent) and must be '
+                             f'positive, not {self.episode_timeout}')
         for option, used in (('selector_from', self.selector_from is not None),
                              ('pretrained_skills', bool(self.pretrained_skills))):
             if used and not (self.greedy_after and self.agent):
@@ -132,18 +137,26 @@ def play(setting: Setting, task: Task) -> list[EpisodeSummary]:
     agent = pretrained(task, setting.agent, setting.pretrain_kicker)
     kept = {name: agent.skills[name].learner.weights.copy()
             for name in setting.pretrained_skills}
-    episodes = train(agent, world, setting.scenario, task.episodes)
+    timeout = setting.episode_timeout
+    episodes = train(agent, world, setting.scenario, task.episodes, episode_timeout=timeout)
     if not setting.greedy_after:
         return episodes
     for name, weights in kept.items():
         agent.skills[name].learner.weights = weights
     if setting.selector_from is not None:
         other = pretrained(task, setting.selector_from, setting.pretrain_kicker)
-        train(other, game_world(setting, task), setting.scenario, task.episodes)
+        train(other, game_world(setting, task), setting.scenario, task.episodes,
+              episode_timeout=timeout)
         agent.selector = other.selector
     freeze(agent)
-    return train(agent, world, setting.scenario, task.episodes)
+    return train(agent, world, setting.scenario, task.episodes, episode_timeout=timeout)
 
+
+DEMO_EPISODES = 150
+"""Episodes of ``make demo``, and of each task of ``experiment demo``."""
+DEMO_EPISODE_TIMEOUT = 20.0
+"""Simulated seconds per episode of ``make demo`` (a third of the goalkeeper scenario's), so
+that its 150 episodes take about a minute and a half through the graph."""
 
 BOTH_LEVELS_GREEDY = Setting('goalkeeper', AgentConfig(), greedy_after=True)
 """fig1's both-levels learner, played greedily after its episodes: crossed and swapped
@@ -190,6 +203,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         **{f'pretrained_{name}': replace(BOTH_LEVELS_GREEDY, pretrained_skills=(name,))
            for name in SKILL_NAMES},
     },
+    'demo': {
+        'learner': Setting('goalkeeper', AgentConfig(), episode_timeout=DEMO_EPISODE_TIMEOUT),
+    },
     'ablation': {
         'all_changes': Setting('goalkeeper', AgentConfig()),
         'joint_selector_tiling': Setting('goalkeeper', AgentConfig(selector_groups=None)),
@@ -218,6 +234,7 @@ VARIANTS: dict[str, dict[str, Setting]] = {
 """The tasks of each experiment that plays games: variant name -> setting."""
 DERIVED = {'table1': 'fig2'}
 """Experiments computed from another's episodes: name -> the experiment that plays them."""
-EXPERIMENTS = ('fig1', 'crossed', 'swapped', 'fig2', 'table1', 'fig3', 'goals', 'ablation')
+EXPERIMENTS = ('fig1', 'crossed', 'swapped', 'fig2', 'table1', 'fig3', 'goals', 'demo',
+               'ablation')
 DEFAULT_EPISODES = {'fig1': 500, 'crossed': 500, 'swapped': 500, 'fig2': 6000, 'table1': 6000,
-                    'fig3': 500, 'goals': 500, 'ablation': 500}
+                    'fig3': 500, 'goals': 500, 'demo': DEMO_EPISODES, 'ablation': 500}

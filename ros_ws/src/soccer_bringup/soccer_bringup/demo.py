@@ -19,6 +19,8 @@ from typing import TextIO
 
 from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import EpisodeSummary
+from learner_node.experiments.claims import DEMO_SMOOTHING, demo_window
+from learner_node.experiments.settings import DEMO_EPISODE_TIMEOUT, DEMO_EPISODES
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.msgconv import summary_from_msg
 from learner_node.plots import learning_curve
@@ -35,10 +37,6 @@ from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
 PRETRAIN_EXECUTIONS = 1000
 """Executions per skill of the headless pre-training, times each skill's ``pretrain_factor``
 (16,000 for shootGoal): 2-3 min for all seven here."""
-RUNNING = 25
-"""Episodes the live line's running return and goal rate are taken over."""
-STRETCH = 50
-"""Episodes at the start and at the end of the run that the summary compares."""
 
 
 def stretch(episodes: list[EpisodeSummary]) -> tuple[float, float]:
@@ -87,8 +85,8 @@ def _pretrain(checkpoint: Path, seed: int, executions: int) -> None:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='ros2 run soccer_bringup demo',
                                      description=__doc__.split('\n')[0])
-    parser.add_argument('--episodes', type=int, default=150,
-                        help='episodes to play (default 150)')
+    parser.add_argument('--episodes', type=int, default=DEMO_EPISODES,
+                        help=f'episodes to play (default {DEMO_EPISODES})')
     parser.add_argument('--seed', type=int, default=1, help='seed of the run (default 1)')
     parser.add_argument('--out', type=Path, default=Path('out/demo'),
                         help='directory of the checkpoint, curve, CSV and log (default out/demo)')
@@ -99,8 +97,8 @@ def _parser() -> argparse.ArgumentParser:
                         help='serve the game to Foxglove on ws://127.0.0.1:8765 while it runs')
     parser.add_argument('--pretrain', type=int, default=PRETRAIN_EXECUTIONS, metavar='N',
                         help=f'pre-training executions per skill (default {PRETRAIN_EXECUTIONS})')
-    parser.add_argument('--episode-timeout', type=float, default=20.0,
-                        help='simulated seconds per episode (default 20)')
+    parser.add_argument('--episode-timeout', type=float, default=DEMO_EPISODE_TIMEOUT,
+                        help=f'simulated seconds per episode (default {DEMO_EPISODE_TIMEOUT:g})')
     parser.add_argument('--timeout', type=float, default=900.0,
                         help='give up after this many wall-clock seconds (default 900)')
     return parser
@@ -116,8 +114,8 @@ class _Run:
     def on_episode(self, message: EpisodeSummaryMsg) -> None:
         summary = summary_from_msg(message)
         self.episodes.append(summary)
-        mean, rate = stretch(self.episodes[-RUNNING:])
-        print(f'{episode_line(summary)}   last {min(RUNNING, len(self.episodes))}: return '
+        mean, rate = stretch(self.episodes[-DEMO_SMOOTHING:])
+        print(f'{episode_line(summary)}   last {min(DEMO_SMOOTHING, len(self.episodes))}: return '
               f'{mean:5.0f}, {rate:4.2f} goals/min', file=self._out, flush=True)
 
 
@@ -187,7 +185,7 @@ def _report(episodes: list[EpisodeSummary], out: Path, bag: Path | None, checkpo
     goals = sum(e.goals_for for e in episodes)
     against = sum(e.goals_against for e in episodes)
     cycles = sum(e.steps for e in episodes)
-    n = min(STRETCH, max(1, len(episodes) // 3))
+    n = demo_window(len(episodes))
     (first, first_rate), (last, last_rate) = stretch(episodes[:n]), stretch(episodes[-n:])
     print(f'demo: {len(episodes)} episodes (learner episodes {episodes[0].episode}-'
           f'{episodes[-1].episode}), {goals} goals for, {against} against; first {n}: mean '
