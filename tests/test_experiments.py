@@ -41,6 +41,7 @@ from learner_node.skills import SKILL_NAMES
 from learner_node.stats import (
     band,
     greater_paired,
+    greater_than,
     greater_welch,
     mean_interval,
     smoothed,
@@ -70,6 +71,10 @@ def test_one_sided_tests_on_known_samples() -> None:
     paired = greater_paired([2.0, 3.0, 4.0], [1.0, 1.5, 3.5])
     # differences 1, 1.5, 0.5: mean 1, sd 0.5, t = 1 / (0.5 / sqrt 3) = 3.4641
     assert paired.statistic == pytest.approx(3.4641016) and paired.holds
+    above = greater_than([1.0, 2.0, 3.0], 0.0)
+    # mean 2, sd 1: t = 2 / (1 / sqrt 3) = 3.4641
+    assert above.statistic == pytest.approx(3.4641016) and above.holds
+    assert not greater_than([1.0, 2.0, 3.0], 2.5).holds and not greater_than([4.0], 0.0).holds
     assert greater_welch([1.0, 1.0], [1.0, 1.0]).as_dict()['p_value'] is None
     assert not greater_welch([9.0], [1.0, 2.0]).holds  # one value: no test
 
@@ -277,7 +282,9 @@ def test_fig3_return_per_execution_on_known_data() -> None:
     assert claims[0]['numbers']['skills_only_random_selection']['mean'] == pytest.approx(-110.0)
     assert claims[0]['holds'] is True
     assert claims[1]['numbers']['selection_only']['n'] == 0 and claims[1]['holds'] is False
-    assert claims[2]['numbers']['selection_only']['mean'] == 0.0
+    assert claims[2]['test']['test'] == 'one-sample t-test, one-sided'
+    assert claims[2]['holds'] is False  # -10 and +23.3 a shot: the mean is not clearly above 0
+    assert claims[3]['numbers']['selection_only']['mean'] == 0.0
 
 
 def test_a_stopped_run_resumes_and_bad_files_are_named(tmp_path: Path) -> None:

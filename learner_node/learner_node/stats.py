@@ -82,6 +82,14 @@ def greater_paired(a: Sequence[float], b: Sequence[float]) -> TestResult:
     return _result('paired t-test, one-sided', result)
 
 
+def greater_than(values: Sequence[float], bound: float) -> TestResult:
+    """One-sample t-test, one-sided: whether the mean of ``values`` (one per seed) > ``bound``."""
+    if _constant(values):
+        return TestResult('one-sample t-test, one-sided', math.nan, math.nan, False)
+    result = stats.ttest_1samp(values, bound, alternative='greater')
+    return _result('one-sample t-test, one-sided', result)
+
+
 def _constant(values: Sequence[float]) -> bool:
     """No spread at all: a t statistic is undefined (the test is reported as not holding)."""
     return float(np.ptp(np.asarray(values, dtype=float))) == 0.0

@@ -19,6 +19,7 @@ from learner_node.stats import (
     TestResult,
     band,
     greater_paired,
+    greater_than,
     greater_welch,
     mean_interval,
     smoothed,
@@ -233,6 +234,10 @@ def summarise_fig3(results: Results) -> dict:
         greater_welch(last['skills_and_selection'], last[other]),
         paper='both levels about +50, the others -25 or less')
         for other in FIG3_VARIANTS[1:]]
+    claims.append(_claim(
+        f"with both levels learning, shootGoal's return per execution is above 0 (last {window} "
+        f"episodes)", _intervals({'skills_and_selection': last['skills_and_selection']}),
+        greater_than(last['skills_and_selection'], 0.0), paper='about +50'))
     claims.append(_claim('shootGoal executions that ended, per episode (descriptive)',
                          _intervals(executions), None))
     return {'claims': claims}
