@@ -248,17 +248,21 @@ PAPER_GOALS = {'learner': 0.75, 'handcoded_third_speed': 0.94, 'handcoded_full_s
 there the paper does not say, so it stands beside both of ours)."""
 
 
+def goals_per_minute(results: Results, variant: str,
+                     episodes: slice = slice(None)) -> np.ndarray:
+    """Per seed of a variant, goals per minute of game time over ``episodes`` (default all)."""
+    goals = seed_curves(results, variant, 'goals_for')[:, episodes]
+    steps = seed_curves(results, variant, 'steps')[:, episodes]
+    return goals.sum(axis=1) / (steps.sum(axis=1) * CYCLE_DT / 60.0)
+
+
 def summarise_goals(results: Results) -> dict:
     """Goals per minute of game time of each player, with confidence intervals.
 
     The claims are the paper's ordering: the hand-coded player scores more at full speed than
     at 1/3 speed, and at 1/3 speed more than the learner (while learning, and greedy after).
     """
-    per_minute: dict[str, list[float]] = {}
-    for (variant, _), t in sorted(results.items()):
-        minutes = t['steps'].sum() * CYCLE_DT / 60.0
-        per_minute.setdefault(variant, []).append(float(t['goals_for'].sum() / minutes))
-    rates = {k: np.array(v) for k, v in per_minute.items()}
+    rates = {v: goals_per_minute(results, v) for v in _variants(results)}
     numbers = _intervals(rates)
     claims = [_claim('goals per minute of game time against the static goalkeeper '
                      '(descriptive)', numbers, None, paper=PAPER_GOALS),
@@ -274,9 +278,7 @@ def summarise_goals(results: Results) -> dict:
             paper={k: PAPER_GOALS.get(k) for k in (better, worse)}))
     # The issue's targets: the learner's last episodes against the slowed hand-coded player.
     window = min(WINDOW, len(next(iter(results.values()))['steps']))
-    late = np.array([float(t['goals_for'][-window:].sum()
-                           / (t['steps'][-window:].sum() * CYCLE_DT / 60.0))
-                     for (v, _), t in sorted(results.items()) if v == 'learner'])
+    late = goals_per_minute(results, 'learner', slice(-window, None))
     third = rates['handcoded_third_speed']
     claims.append(_claim(
         f'the learner scores at least {LEARNER_TARGET:g}x the goals per minute of the '
@@ -309,22 +311,19 @@ def demo_window(episodes: int) -> int:
     return min(DEMO_WINDOW, max(1, episodes // 3))
 
 
-def goals_per_minute(goals: np.ndarray, steps: np.ndarray) -> np.ndarray:
-    """Goals per minute of game time of each row's episodes (one row per seed)."""
-    return goals.sum(axis=1) / (steps.sum(axis=1) * CYCLE_DT / 60.0)
-
-
 def summarise_demo(results: Results) -> dict:
     """``make demo``'s game over seeds: the last episodes beat the first, in return and goals.
 
     Paired by seed (the same learner early and late), one-sided.
     """
-    returns, goals, steps = (seed_curves(results, 'learner', c)
-                             for c in ('return', 'goals_for', 'steps'))
+    returns = seed_curves(results, 'learner')
     window = demo_window(returns.shape[1])
     first, last = _first_last(returns, window)
-    early = goals_per_minute(goals[:, :window], steps[:, :window])
-    late = goals_per_minute(goals[:, -window:], steps[:, -window:])
+    early = goals_per_minute(results, 'learner', slice(None, window))
+    late = goals_per_minute(results, 'learner', slice(-window, None))
+    overall = {'goals_per_minute': goals_per_minute(results, 'learner'),
+               'against_per_episode': seed_curves(results, 'learner', 'goals_against').mean(
+                   axis=1)}
     claims = [
         _claim(f'the learner returns more over its last {window} episodes than over its first '
                f'{window}', _intervals({'first': first, 'last': last}),
@@ -333,10 +332,7 @@ def summarise_demo(results: Results) -> dict:
                f'over its first {window}', _intervals({'first': early, 'last': late}),
                greater_paired(late, early)),
         _claim('goals per minute over all the episodes, and goals against per episode '
-               '(descriptive)', _intervals({'goals_per_minute': goals_per_minute(goals, steps),
-                                            'against_per_episode': seed_curves(
-                                                results, 'learner', 'goals_against').mean(
-                                                axis=1)}), None)]
+               '(descriptive)', _intervals(overall), None)]
     return {'claims': claims, 'window': window}
 
 
@@ -348,27 +344,25 @@ def summarise_ablation(results: Results) -> dict:
     step reward). A claim per change: all changes together score more goals per minute.
     """
     window = min(WINDOW, len(next(iter(results.values()))['steps']))
-    rates, returns = {}, {}
+    rates = {v: goals_per_minute(results, v, slice(-window, None)) for v in _variants(results)}
+    returns = {}
     for (variant, _), t in sorted(results.items()):
         last = {k: t[k][-window:] for k in ('steps', 'goals_for', 'goals_against')}
-        minutes = last['steps'].sum() * CYCLE_DT / 60.0
-        rates.setdefault(variant, []).append(float(last['goals_for'].sum() / minutes))
         common = (GOAL_REWARD * (last['goals_for'] - last['goals_against'])
                   + SELECTION_STEP_REWARD * last['steps'])
         returns.setdefault(variant, []).append(float(common.mean()))
-    rates = {k: np.array(v) for k, v in rates.items()}
     numbers = _intervals(rates)
     claims = [_claim(f'goals per minute over the last {window} episodes (descriptive)', numbers,
                      None),
               _claim(f'return per episode over the last {window} episodes, one rule for all '
                      '(descriptive)', _intervals({k: np.array(v) for k, v in returns.items()}),
                      None)]
-    for variant in rates:
+    for variant, rate in rates.items():
         if variant != ABLATION_REFERENCE:
             claims.append(_claim(
                 f'{ABLATION_REFERENCE} scores more goals per minute than {variant}',
                 {ABLATION_REFERENCE: numbers[ABLATION_REFERENCE], variant: numbers[variant]},
-                greater_welch(rates[ABLATION_REFERENCE], rates[variant])))
+                greater_welch(rates[ABLATION_REFERENCE], rate)))
     return {'claims': claims, 'window': window}
 
 
