@@ -15,6 +15,7 @@ from PIL import Image
 from learner_node import checkpoint
 from learner_node.checkpoint import save
 from learner_node.hierarchy import HierarchicalAgent
+from soccer_bringup.demo import main as demo_main
 from soccer_bringup.demo import set_aside_if_unusable
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(300)]
@@ -73,3 +74,13 @@ def test_a_checkpoint_of_an_older_learner_is_set_aside_not_lost(
     save(HierarchicalAgent(), path)
     set_aside_if_unusable(path)  # a loadable one stays where it is
     assert path.exists()
+
+
+@pytest.mark.parametrize('value', ['0', '-5', 'nan', 'inf'])
+def test_an_episode_timeout_that_is_no_duration_is_refused(
+        value: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        demo_main(['--episode-timeout', value, '--out', str(tmp_path / 'demo')])
+    assert exit_info.value.code == 2
+    assert '--episode-timeout must be a positive number of seconds' in capsys.readouterr().err
+    assert not (tmp_path / 'demo').exists()

@@ -264,7 +264,8 @@ def _check(path: Path, agent: HierarchicalAgent, meta: dict,
         raise CheckpointError(f'{path}: rng is not a PCG64 generator state ({exc})') from None
 
 
-def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray]) -> None:
+def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray],
+           keep_config: bool) -> None:
     agent.selector.weights = arrays['selector'].astype(np.float64, copy=True)
     agent.selector.refused_updates = int(meta['selector'].get('refused', 0))
     for name, runner in agent.skills.items():
@@ -276,23 +277,26 @@ def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray]) 
     agent.owning_choices.clear()
     agent.owning_choices.update(meta.get('owning_choices', {}))
     agent.rng.bit_generator.state = meta['rng']
-    c, saved = agent.config, meta['config']
-    c.skill_params = LearningParams(**saved['skill_params'])
-    c.selection_params = LearningParams(**saved['selection_params'])
-    for runner in agent.skills.values():
-        runner.learner.params = c.skill_params
-    agent.selector.params = c.selection_params
-    for key in _CONFIG_KEYS:
-        setattr(c, key, saved[key])
+    if not keep_config:
+        c, saved = agent.config, meta['config']
+        c.skill_params = LearningParams(**saved['skill_params'])
+        c.selection_params = LearningParams(**saved['selection_params'])
+        for runner in agent.skills.values():
+            runner.learner.params = c.skill_params
+        agent.selector.params = c.selection_params
+        for key in _CONFIG_KEYS:
+            setattr(c, key, saved[key])
     agent.apply_switches()
     agent.abandon()
 
 
-def load(agent: HierarchicalAgent, path: str | Path, fallback: bool = False) -> Path:
+def load(agent: HierarchicalAgent, path: str | Path, fallback: bool = False,
+         keep_config: bool = False) -> Path:
     """Load a checkpoint into the agent (all of it or nothing); the file actually loaded.
 
     With ``fallback``, an unusable newest checkpoint is reported in the error only if the
-    previous one is unusable too.
+    previous one is unusable too. With ``keep_config``, the agent keeps its own learning
+    parameters and switches and takes only what was learned (weights, counters, generator).
     """
     path = Path(path)
     candidates = [path, previous_path(path)] if fallback else [path]
@@ -301,7 +305,7 @@ def load(agent: HierarchicalAgent, path: str | Path, fallback: bool = False) -> 
         try:
             meta, arrays = _read(candidate)
             _check(candidate, agent, meta, arrays)
-            _apply(agent, meta, arrays)
+            _apply(agent, meta, arrays, keep_config)
         except (CheckpointError, KeyError, TypeError, ValueError) as exc:
             errors.append(str(exc) if isinstance(exc, CheckpointError)
                           else f'{candidate}: bad metadata: {exc!r}')

@@ -22,7 +22,11 @@ from learner_node.experiments.executors import (
     ray_address,
 )
 from learner_node.experiments.runner import chosen_variants, run_experiment
-from learner_node.experiments.settings import DEFAULT_EPISODES, EXPERIMENTS
+from learner_node.experiments.settings import (
+    DEFAULT_EPISODES,
+    EXPERIMENTS,
+    PRETRAIN_EXECUTIONS,
+)
 from learner_node.experiments.skills import GAME_EPISODES, SCENARIO_EXECUTIONS, run_skills
 
 
@@ -41,8 +45,8 @@ def main(argv: list[str] | None = None) -> int:
                         + f'; skills {GAME_EPISODES} per game variant)')
     parser.add_argument('--workers', type=int, default=max(1, multiprocessing.cpu_count()),
                         help='worker processes (default: one per CPU)')
-    parser.add_argument('--pretrain', type=int, default=1000,
-                        help='pre-training executions per skill (default 1000)')
+    parser.add_argument('--pretrain', type=int, default=PRETRAIN_EXECUTIONS,
+                        help=f'pre-training executions per skill (default {PRETRAIN_EXECUTIONS})')
     parser.add_argument('--out', type=Path, default=Path('out/experiments'),
                         help='output directory (default out/experiments)')
     parser.add_argument('--resume', action='store_true',

@@ -108,6 +108,8 @@ class Executor:
     """What runs the jobs, for the summary."""
     slots = 1
     """Jobs that run at once."""
+    local = False
+    """The jobs run on this machine, so they can share files (pre-trained agents)."""
 
     def __enter__(self) -> Executor:
         return self
@@ -122,6 +124,8 @@ class Executor:
 
 class PoolExecutor(Executor):
     """Worker processes of this machine, a pool of its own for each run."""
+
+    local = True
 
     def __init__(self, workers: int) -> None:
         self.slots = workers
@@ -150,6 +154,7 @@ class RayExecutor(Executor):
     def __init__(self, address: str = LOCAL, workers: int = 1,
                  retries: int = RAY_RETRIES) -> None:
         self.address, self.workers, self.retries = ray_address(address), workers, retries
+        self.local = self.address == LOCAL
         self._started = False
         self._entered = False
 

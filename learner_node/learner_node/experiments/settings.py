@@ -8,8 +8,10 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 from learner_node.driver import EpisodeSummary
+from learner_node.experiments.pretraining import pretrained_agent
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
 from learner_node.skills import (
     APPROACH_ANY_SPEED,
@@ -21,7 +23,7 @@ from learner_node.skills import (
     SKILL_NAMES,
     TURN_DRIVES_ON,
 )
-from learner_node.trainer import pretrain, train
+from learner_node.trainer import train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import HandCodedPlayer
 from sim_node.scenarios import reset
@@ -30,6 +32,9 @@ from worldmodel_node.model import EpisodeEnd
 
 GAME_SEED_OFFSET = 1000
 """The game world of seed k is seeded k + 1000, apart from the pre-training world k."""
+PRETRAIN_EXECUTIONS = 1000
+"""Pre-training executions per skill (times its ``pretrain_factor``: 16,000 for shootGoal) of
+an experiment's learners by default, and of ``make demo``'s."""
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,9 @@ class Task:
     seed: int
     episodes: int
     pretrain: int
+    pretrained_dir: str | None = None
+    """Where pre-trained agents are kept and shared between tasks (``pretraining``); None:
+    every task pre-trains its own."""
 
 
 @dataclass(frozen=True)
@@ -115,9 +123,8 @@ def pretrained(task: Task, config: AgentConfig,
 
     Pre-training always learns, whatever ``config.learn_skills`` says for the game after it.
     """
-    agent = HierarchicalAgent(replace(config, learn_skills=True), seed=task.seed)
-    pretrain(agent, World(WorldConfig(kicker=kicker), seed=task.seed), list(SKILL_NAMES),
-             task.pretrain, show=False)
+    agent = pretrained_agent(task.seed, task.pretrain, config, kicker,
+                             None if task.pretrained_dir is None else Path(task.pretrained_dir))
     agent.config.learn_skills = config.learn_skills
     agent.apply_switches()
     return agent

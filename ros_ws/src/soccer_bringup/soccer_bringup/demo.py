@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import math
 import signal
 import sys
 import time
@@ -20,7 +21,11 @@ from typing import TextIO
 from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import EpisodeSummary
 from learner_node.experiments.claims import DEMO_SMOOTHING, demo_window
-from learner_node.experiments.settings import DEMO_EPISODE_TIMEOUT, DEMO_EPISODES
+from learner_node.experiments.settings import (
+    DEMO_EPISODE_TIMEOUT,
+    DEMO_EPISODES,
+    PRETRAIN_EXECUTIONS,
+)
 from learner_node.hierarchy import HierarchicalAgent
 from learner_node.msgconv import summary_from_msg
 from learner_node.plots import learning_curve
@@ -33,10 +38,6 @@ from soccer_bringup.launcher import Launcher, exit_reason, stop_uninterrupted
 from soccer_interfaces.msg import EpisodeSummary as EpisodeSummaryMsg
 from soccer_ros2cli.api.graph import cli_node
 from worldmodel_node.topics import EPISODES_QOS, LEARNER_EPISODES
-
-PRETRAIN_EXECUTIONS = 1000
-"""Executions per skill of the headless pre-training, times each skill's ``pretrain_factor``
-(16,000 for shootGoal): 2-3 min for all seven here."""
 
 
 def stretch(episodes: list[EpisodeSummary]) -> tuple[float, float]:
@@ -125,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.episodes <= 0 or args.pretrain <= 0 or args.timeout <= 0:
         parser.error('--episodes, --pretrain and --timeout must be positive')
+    if not (math.isfinite(args.episode_timeout) and args.episode_timeout > 0):
+        parser.error(f'--episode-timeout must be a positive number of seconds, not '
+                     f'{args.episode_timeout:g}')
     checkpoint = args.out / 'learner.npz'
     set_aside_if_unusable(checkpoint)
     if not checkpoint.exists():

@@ -1,0 +1,111 @@
+"""Pre-trained agents kept on disk, so that the tasks of one seed pre-train once.
+
+Every learner task pre-trains its skills alone before its game, and at the default budget that
+is most of a task's time. Tasks that pre-train alike (the same seed, budget, kicker, skill
+definitions, skill learning parameters and robot) get bit for bit the same agent: fig1's two
+learners, every variant of crossed and swapped, and the experiments of ``all`` that share a
+seed. The first such task saves its pre-trained agent as a checkpoint in ``--out``'s
+``pretrained/`` directory and the others load it, keeping their own configuration.
+
+A file is named by a hash of everything pre-training depends on, the source code of the
+trainer's packages included (``source_fingerprint``), so an edited tree never reads a file of
+another; a file that
+cannot be loaded is pre-trained again and replaced. Skills replaced by a definition that is not
+one of ``learner_node.skills``' named ones cannot be told apart by their data (their conditions
+are functions), so such a learner is not cached.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from dataclasses import asdict, replace
+from functools import cache
+from pathlib import Path
+
+import learner_node
+import sim_node
+import worldmodel_node
+from learner_node import skills
+from learner_node.checkpoint import VERSION, CheckpointError, load, save
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skills import SKILL_NAMES
+from learner_node.trainer import pretrain
+from sim_node.config import KickerConfig, WorldConfig
+from sim_node.world import World
+
+PRETRAINED_DIR = 'pretrained'
+"""The directory of ``--out`` that holds the pre-trained agents."""
+
+
+@cache
+def source_fingerprint() -> str:
+    """SHA-256 of the Python sources of the trainer's packages (sim, world model, learner).
+
+    The experiments' other modules are left out: what they give pre-training (the seed, the
+    budget, the configuration) is in the name itself, so adding a variant keeps the files.
+    """
+    digest = hashlib.sha256()
+    here = Path(__file__).resolve()
+    for package in (sim_node, worldmodel_node, learner_node):
+        root = Path(package.__file__).resolve().parent
+        for path in sorted(root.rglob('*.py')):
+            if path.parent == here.parent and path != here:
+                continue
+            digest.update(str(path.relative_to(root.parent)).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _skill_names(config: AgentConfig) -> dict[str, str] | None:
+    """Each replaced skill's name in ``learner_node.skills`` (None: one that has none there)."""
+    named = {}
+    for skill_name, skill in config.skill_overrides:
+        names = [n for n, value in vars(skills).items() if value is skill and n.isupper()]
+        if not names:
+            return None
+        named[skill_name] = names[0]
+    return named
+
+
+def pretraining_key(seed: int, executions: int, config: AgentConfig,
+                    kicker: KickerConfig) -> str | None:
+    """The name of the pre-trained agent of these inputs (None: they cannot be cached)."""
+    replaced = _skill_names(config)
+    if replaced is None:
+        return None
+    inputs = {'checkpoint_version': VERSION, 'code': source_fingerprint(), 'seed': seed,
+              'executions': executions, 'kicker': asdict(kicker), 'replaced_skills': replaced,
+              'skill_params': asdict(config.skill_params), 'robot': asdict(config.robot),
+              'selector': [config.selector_groups, config.selector_tilings,
+                           config.selector_table_size]}
+    return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:32]
+
+
+def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: KickerConfig,
+                     directory: Path | None = None) -> HierarchicalAgent:
+    """An agent of ``config`` (learning its skills) whose skills were pre-trained alone.
+
+    ``executions`` per skill with ``kicker``, agent and pre-training world seeded ``seed``.
+    With ``directory``, an agent pre-trained alike before is loaded from there instead, and
+    one pre-trained here is saved there.
+    """
+    agent = HierarchicalAgent(replace(config, learn_skills=True), seed=seed)
+    key = None if directory is None else pretraining_key(seed, executions, config, kicker)
+    path = None if key is None else Path(directory) / f'{key}.npz'
+    if path is not None and path.is_file():
+        try:
+            load(agent, path, keep_config=True)
+            return agent
+        except CheckpointError as error:
+            print(f'pre-training again: {error}', file=sys.stderr)
+            agent = HierarchicalAgent(replace(config, learn_skills=True), seed=seed)
+    pretrain(agent, World(WorldConfig(kicker=kicker), seed=seed), list(SKILL_NAMES),
+             executions, show=False)
+    if path is not None:
+        try:
+            save(agent, path)
+        except (OSError, CheckpointError) as error:  # the task goes on; the next pre-trains
+            print(f'pre-trained agent not kept: {error}', file=sys.stderr)
+    return agent

@@ -1,0 +1,96 @@
+"""Pre-trained agents shared between tasks: the same episodes as pre-training anew, bit for bit."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from learner_node.experiments import pretraining
+from learner_node.experiments.executors import LOCAL, PoolExecutor, RayExecutor
+from learner_node.experiments.pretraining import pretrained_agent, pretraining_key
+from learner_node.experiments.runner import run_task
+from learner_node.experiments.settings import Task
+from learner_node.hierarchy import AgentConfig
+from learner_node.skills import APPROACH_FITTED, SKILLS
+from sim_node.config import NORMAL_KICKER, STRONG_KICKER
+
+PRETRAIN, EPISODES, SEED = 8, 3, 5
+
+
+def _rows(experiment: str, variant: str, directory: Path | None) -> list[list]:
+    return run_task(Task(experiment, variant, SEED, EPISODES, PRETRAIN,
+                         None if directory is None else str(directory)))
+
+
+def test_tasks_that_share_a_pre_trained_agent_play_the_same_episodes(tmp_path: Path) -> None:
+    # The first task pre-trains and saves; the others load it, each keeping its own switches
+    # (skills frozen, random selection, a crossed selector, a swapped skill).
+    cases = [('fig1', 'skills_and_selection'), ('fig1', 'selection_only'),
+             ('fig3', 'skills_only_random_selection'),
+             ('crossed', 'game_skills_selection_only_selector'),
+             ('swapped', 'pretrained_turnBall')]
+    for experiment, variant in cases:
+        assert _rows(experiment, variant, tmp_path) == _rows(experiment, variant, None), variant
+    assert len(list(tmp_path.glob('*.npz'))) == 1
+
+
+def test_a_kept_agent_is_loaded_not_pre_trained_again(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    first = pretrained_agent(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER, tmp_path)
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError('pre-trained again')
+
+    monkeypatch.setattr(pretraining, 'pretrain', refuse)
+    config = AgentConfig(learn_selection=False, random_selection=True)
+    second = pretrained_agent(SEED, PRETRAIN, config, NORMAL_KICKER, tmp_path)
+    for name, runner in first.skills.items():
+        np.testing.assert_array_equal(second.skills[name].learner.weights,
+                                      runner.learner.weights)
+    assert second.rng.bit_generator.state == first.rng.bit_generator.state
+    assert second.config.random_selection and not second.config.learn_selection
+    assert second.selector.learning is False
+
+
+def test_a_damaged_file_is_pre_trained_again_and_replaced(tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture) -> None:
+    expected = _rows('fig1', 'selection_only', None)
+    key = pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER)
+    damaged = tmp_path / f'{key}.npz'
+    damaged.write_bytes(b'not a checkpoint')
+    assert _rows('fig1', 'selection_only', tmp_path) == expected
+    assert 'pre-training again' in capsys.readouterr().err
+    assert _rows('fig1', 'selection_only', tmp_path) == expected
+    assert damaged.stat().st_size > 1000
+
+
+def test_the_name_tells_apart_whatever_pre_training_depends_on(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    base = pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER)
+    same = [AgentConfig(learn_skills=False), AgentConfig(random_selection=True),
+            AgentConfig(selection_step_reward=-1.0)]
+    assert all(pretraining_key(SEED, PRETRAIN, c, NORMAL_KICKER) == base for c in same)
+    fitted = AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))
+    others = {pretraining_key(SEED + 1, PRETRAIN, AgentConfig(), NORMAL_KICKER),
+              pretraining_key(SEED, PRETRAIN + 1, AgentConfig(), NORMAL_KICKER),
+              pretraining_key(SEED, PRETRAIN, AgentConfig(), STRONG_KICKER),
+              pretraining_key(SEED, PRETRAIN, fitted, NORMAL_KICKER),
+              pretraining_key(SEED, PRETRAIN, AgentConfig(selector_groups=None), NORMAL_KICKER),
+              pretraining_key(SEED, PRETRAIN, AgentConfig(
+                  skill_params=replace(AgentConfig().skill_params, lam=0.9)), NORMAL_KICKER)}
+    assert len(others) == 6 and base not in others
+    # A skill defined on the spot has no name to be told apart by: not kept.
+    unnamed = replace(SKILLS['approachBall'], max_cycles=99)
+    assert pretraining_key(SEED, PRETRAIN, AgentConfig(
+        skill_overrides=(('approachBall', unnamed),)), NORMAL_KICKER) is None
+    # An edited tree never reads the files of another.
+    monkeypatch.setattr(pretraining, 'source_fingerprint', lambda: 'edited')
+    assert pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER) != base
+
+
+def test_only_workers_of_this_machine_share_pre_trained_agents() -> None:
+    assert PoolExecutor(2).local and RayExecutor(LOCAL).local
+    assert not RayExecutor('auto').local and not RayExecutor('head:6379').local
