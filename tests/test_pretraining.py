@@ -26,12 +26,13 @@ def _rows(experiment: str, variant: str, directory: Path | None) -> list[list]:
 
 
 def test_tasks_that_share_a_pre_trained_agent_play_the_same_episodes(tmp_path: Path) -> None:
-    # The first task pre-trains and saves; the others load it, each keeping its own switches
-    # (skills frozen, random selection, a crossed selector, a swapped skill).
+    # The first task pre-trains and saves; the others load its skills, each keeping its own
+    # switches and selector (skills frozen, random selection, a crossed selector, a swapped
+    # skill, one joint selector tiling).
     cases = [('fig1', 'skills_and_selection'), ('fig1', 'selection_only'),
              ('fig3', 'skills_only_random_selection'),
              ('crossed', 'game_skills_selection_only_selector'),
-             ('swapped', 'pretrained_turnBall')]
+             ('swapped', 'pretrained_turnBall'), ('ablation', 'joint_selector_tiling')]
     for experiment, variant in cases:
         assert _rows(experiment, variant, tmp_path) == _rows(experiment, variant, None), variant
     assert len(list(tmp_path.glob('*.npz'))) == 1
@@ -45,8 +46,10 @@ def test_a_kept_agent_is_loaded_not_pre_trained_again(tmp_path: Path,
         raise AssertionError('pre-trained again')
 
     monkeypatch.setattr(pretraining, 'pretrain', refuse)
-    config = AgentConfig(learn_selection=False, random_selection=True)
+    config = AgentConfig(learn_selection=False, random_selection=True, selector_groups=None,
+                         selector_table_size=2**14)
     second = pretrained_agent(SEED, PRETRAIN, config, NORMAL_KICKER, tmp_path)
+    assert second.selector.weights.shape != first.selector.weights.shape
     for name, runner in first.skills.items():
         np.testing.assert_array_equal(second.skills[name].learner.weights,
                                       runner.learner.weights)
@@ -71,17 +74,16 @@ def test_the_name_tells_apart_whatever_pre_training_depends_on(
         monkeypatch: pytest.MonkeyPatch) -> None:
     base = pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER)
     same = [AgentConfig(learn_skills=False), AgentConfig(random_selection=True),
-            AgentConfig(selection_step_reward=-1.0)]
+            AgentConfig(selection_step_reward=-1.0), AgentConfig(selector_groups=None)]
     assert all(pretraining_key(SEED, PRETRAIN, c, NORMAL_KICKER) == base for c in same)
     fitted = AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))
     others = {pretraining_key(SEED + 1, PRETRAIN, AgentConfig(), NORMAL_KICKER),
               pretraining_key(SEED, PRETRAIN + 1, AgentConfig(), NORMAL_KICKER),
               pretraining_key(SEED, PRETRAIN, AgentConfig(), STRONG_KICKER),
               pretraining_key(SEED, PRETRAIN, fitted, NORMAL_KICKER),
-              pretraining_key(SEED, PRETRAIN, AgentConfig(selector_groups=None), NORMAL_KICKER),
               pretraining_key(SEED, PRETRAIN, AgentConfig(
                   skill_params=replace(AgentConfig().skill_params, lam=0.9)), NORMAL_KICKER)}
-    assert len(others) == 6 and base not in others
+    assert len(others) == 5 and base not in others
     # A skill defined on the spot has no name to be told apart by: not kept.
     unnamed = replace(SKILLS['approachBall'], max_cycles=99)
     assert pretraining_key(SEED, PRETRAIN, AgentConfig(

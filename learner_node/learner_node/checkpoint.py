@@ -171,9 +171,10 @@ def _counter(path: Path, where: str, value: object) -> None:
         raise _fail(path, where, value, f'an integer in [0, {COUNTER_LIMIT}]')
 
 
-def _check_weights(path: Path, agent: HierarchicalAgent, arrays: dict[str, np.ndarray]) -> None:
+def _check_weights(path: Path, agent: HierarchicalAgent, arrays: dict[str, np.ndarray],
+                   skills_only: bool = False) -> None:
     """Refuse weight tables that are missing, misshapen, not real floats or absurd."""
-    expected = {'selector': agent.selector.weights.shape}
+    expected = {} if skills_only else {'selector': agent.selector.weights.shape}
     expected.update({f'skill_{n}': r.learner.weights.shape for n, r in agent.skills.items()})
     missing = sorted(set(expected) - set(arrays))
     if missing:
@@ -249,12 +250,12 @@ def _check_counters(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
 
 
 def _check(path: Path, agent: HierarchicalAgent, meta: dict,
-           arrays: dict[str, np.ndarray]) -> None:
+           arrays: dict[str, np.ndarray], skills_only: bool) -> None:
     """Refuse a checkpoint whose shapes, types or values do not fit the agent.
 
     Everything _apply reads is checked here, so that a load is all or nothing.
     """
-    _check_weights(path, agent, arrays)
+    _check_weights(path, agent, arrays, skills_only)
     _check_counters(path, agent, meta)
     _check_features(path, agent, meta)
     _check_config(path, meta.get('config'))
@@ -265,19 +266,19 @@ def _check(path: Path, agent: HierarchicalAgent, meta: dict,
 
 
 def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray],
-           keep_config: bool) -> None:
-    agent.selector.weights = arrays['selector'].astype(np.float64, copy=True)
-    agent.selector.refused_updates = int(meta['selector'].get('refused', 0))
+           skills_only: bool) -> None:
     for name, runner in agent.skills.items():
         runner.learner.weights = arrays[f'skill_{name}'].astype(np.float64, copy=True)
         info = meta['skills'].get(name, {})
         runner.steps = int(info.get('steps', 0))
         runner.learner.refused_updates = int(info.get('refused', 0))
-    agent.episodes, agent.total_steps = meta['episodes'], meta['total_steps']
-    agent.owning_choices.clear()
-    agent.owning_choices.update(meta.get('owning_choices', {}))
     agent.rng.bit_generator.state = meta['rng']
-    if not keep_config:
+    if not skills_only:
+        agent.selector.weights = arrays['selector'].astype(np.float64, copy=True)
+        agent.selector.refused_updates = int(meta['selector'].get('refused', 0))
+        agent.episodes, agent.total_steps = meta['episodes'], meta['total_steps']
+        agent.owning_choices.clear()
+        agent.owning_choices.update(meta.get('owning_choices', {}))
         c, saved = agent.config, meta['config']
         c.skill_params = LearningParams(**saved['skill_params'])
         c.selection_params = LearningParams(**saved['selection_params'])
@@ -291,12 +292,14 @@ def _apply(agent: HierarchicalAgent, meta: dict, arrays: dict[str, np.ndarray],
 
 
 def load(agent: HierarchicalAgent, path: str | Path, fallback: bool = False,
-         keep_config: bool = False) -> Path:
+         skills_only: bool = False) -> Path:
     """Load a checkpoint into the agent (all of it or nothing); the file actually loaded.
 
     With ``fallback``, an unusable newest checkpoint is reported in the error only if the
-    previous one is unusable too. With ``keep_config``, the agent keeps its own learning
-    parameters and switches and takes only what was learned (weights, counters, generator).
+    previous one is unusable too. With ``skills_only``, the agent takes only its skills (their
+    weights and counters) and the random generator's state, and keeps its own selector, episode
+    counters, learning parameters and switches: skills pre-trained for a learner of another
+    configuration.
     """
     path = Path(path)
     candidates = [path, previous_path(path)] if fallback else [path]
@@ -304,8 +307,8 @@ def load(agent: HierarchicalAgent, path: str | Path, fallback: bool = False,
     for candidate in candidates:
         try:
             meta, arrays = _read(candidate)
-            _check(candidate, agent, meta, arrays)
-            _apply(agent, meta, arrays, keep_config)
+            _check(candidate, agent, meta, arrays, skills_only)
+            _apply(agent, meta, arrays, skills_only)
         except (CheckpointError, KeyError, TypeError, ValueError) as exc:
             errors.append(str(exc) if isinstance(exc, CheckpointError)
                           else f'{candidate}: bad metadata: {exc!r}')

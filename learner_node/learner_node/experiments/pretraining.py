@@ -4,15 +4,16 @@ Every learner task pre-trains its skills alone before its game, and at the defau
 is most of a task's time. Tasks that pre-train alike (the same seed, budget, kicker, skill
 definitions, skill learning parameters and robot) get bit for bit the same agent: fig1's two
 learners, every variant of crossed and swapped, and the experiments of ``all`` that share a
-seed. The first such task saves its pre-trained agent as a checkpoint in ``--out``'s
-``pretrained/`` directory and the others load it, keeping their own configuration.
+seed, and the selector variants of the ablation. The first such task saves its pre-trained
+agent as a checkpoint in ``--out``'s ``pretrained/`` directory and the others load its skills
+and random generator, keeping their own selector (untouched by pre-training) and
+configuration.
 
 A file is named by a hash of everything pre-training depends on, the source code of the
 trainer's packages included (``source_fingerprint``), so an edited tree never reads a file of
-another; a file that
-cannot be loaded is pre-trained again and replaced. Skills replaced by a definition that is not
-one of ``learner_node.skills``' named ones cannot be told apart by their data (their conditions
-are functions), so such a learner is not cached.
+another; a file that cannot be loaded is pre-trained again and replaced. Skills replaced by a
+definition that is not one of ``learner_node.skills``' named ones cannot be told apart by their
+data (their conditions are functions), so such a learner is not cached.
 """
 
 from __future__ import annotations
@@ -77,9 +78,7 @@ def pretraining_key(seed: int, executions: int, config: AgentConfig,
         return None
     inputs = {'checkpoint_version': VERSION, 'code': source_fingerprint(), 'seed': seed,
               'executions': executions, 'kicker': asdict(kicker), 'replaced_skills': replaced,
-              'skill_params': asdict(config.skill_params), 'robot': asdict(config.robot),
-              'selector': [config.selector_groups, config.selector_tilings,
-                           config.selector_table_size]}
+              'skill_params': asdict(config.skill_params), 'robot': asdict(config.robot)}
     return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:32]
 
 
@@ -96,7 +95,7 @@ def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: Ki
     path = None if key is None else Path(directory) / f'{key}.npz'
     if path is not None and path.is_file():
         try:
-            load(agent, path, keep_config=True)
+            load(agent, path, skills_only=True)
             return agent
         except CheckpointError as error:
             print(f'pre-training again: {error}', file=sys.stderr)
