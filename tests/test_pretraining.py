@@ -68,6 +68,7 @@ def test_a_damaged_file_is_pre_trained_again_and_replaced(tmp_path: Path,
     assert 'pre-training again' in capsys.readouterr().err
     assert _rows('fig1', 'selection_only', tmp_path) == expected
     assert damaged.stat().st_size > 1000
+    assert [p.name for p in tmp_path.iterdir()] == [damaged.name]
 
 
 def test_the_name_tells_apart_whatever_pre_training_depends_on(

@@ -99,6 +99,7 @@ def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: Ki
             return agent
         except CheckpointError as error:
             print(f'pre-training again: {error}', file=sys.stderr)
+            path.unlink(missing_ok=True)  # replaced below, not kept beside the new one as .prev
             agent = HierarchicalAgent(replace(config, learn_skills=True), seed=seed)
     pretrain(agent, World(WorldConfig(kicker=kicker), seed=seed), list(SKILL_NAMES),
              executions, show=False)
