@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from learner_node.decomposition import measure
 from learner_node.experiments import pretraining
 from learner_node.experiments.executors import LOCAL, PoolExecutor, RayExecutor
 from learner_node.experiments.pretraining import pretrained_agent, pretraining_key
@@ -97,3 +98,10 @@ def test_the_name_tells_apart_whatever_pre_training_depends_on(
 def test_only_workers_of_this_machine_share_pre_trained_agents() -> None:
     assert PoolExecutor(2).local and RayExecutor(LOCAL).local
     assert not RayExecutor('auto').local and not RayExecutor('head:6379').local
+
+
+def test_the_skills_experiment_shares_its_seeds_pre_training(tmp_path: Path) -> None:
+    assert measure(SEED, PRETRAIN, 3, 2, pretrained_dir=tmp_path) == measure(SEED, PRETRAIN, 3, 2)
+    assert len(list(tmp_path.glob('*.npz'))) == 1
+    assert _rows('fig1', 'selection_only', tmp_path) == _rows('fig1', 'selection_only', None)
+    assert len(list(tmp_path.glob('*.npz'))) == 1

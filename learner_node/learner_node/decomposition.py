@@ -18,10 +18,13 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Collection
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
+from learner_node.experiments.pretraining import pretrained_agent
 from learner_node.hierarchy import (
+    AgentConfig,
     Command,
     HierarchicalAgent,
     SkillRunner,
@@ -29,7 +32,7 @@ from learner_node.hierarchy import (
     freeze,
 )
 from learner_node.skills import SKILL_NAMES, STEP_REWARD
-from learner_node.trainer import execute_skill, perceive, pretrain
+from learner_node.trainer import execute_skill, perceive
 from sim_node.config import NORMAL_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import select_skill
 from sim_node.scenarios import reset
@@ -182,17 +185,16 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
 
 
 def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
-            kicker: KickerConfig = NORMAL_KICKER) -> dict:
+            kicker: KickerConfig = NORMAL_KICKER, pretrained_dir: Path | None = None) -> dict:
     """Every measure of the skills experiment for one seed, as plain numbers.
 
-    Skills are pre-trained alone (world ``seed``), then frozen; scenarios are played in a world
+    Skills are pre-trained alone (world ``seed``; shared through ``pretrained_dir`` with the
+    other experiments' learners of that seed), then frozen; scenarios are played in a world
     of seed ``seed + 1000`` and the game in one of ``seed + 2000``, so learned and hand-coded
     skills meet the same situations.
     """
-    agent = HierarchicalAgent(seed=seed)
+    agent = pretrained_agent(seed, pretrain_executions, AgentConfig(), kicker, pretrained_dir)
     config = WorldConfig(kicker=kicker)
-    pretrain(agent, World(config, seed=seed), list(SKILL_NAMES), pretrain_executions,
-             show=False)
     freeze(agent)
     scenarios = {}
     for name in SKILL_NAMES:

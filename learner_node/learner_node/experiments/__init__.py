@@ -37,8 +37,9 @@ learner's skills fare in the game); and a PNG in the paper's style (mean over se
 100-episode moving mean, shaded 95 % confidence band, the baseline as a line; bars with 95 %
 intervals for table1 and goals).
 
-The package along those seams: ``settings`` (what each experiment plays), ``runner`` (tasks,
-resume and outputs), ``executors`` (local processes or Ray), ``progress`` (its display),
+The package along those seams: ``settings`` (what each experiment plays), ``pretraining``
+(pre-trained agents shared between the tasks of a seed, in ``--out/pretrained/``), ``runner``
+(tasks, resume and outputs), ``executors`` (local processes or Ray), ``progress`` (its display),
 ``results`` (the episodes as tables), ``claims`` (statistics and summaries), ``plots`` (the
 figures) and ``cli`` (the command).
 """

@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +22,7 @@ from matplotlib.figure import Figure
 
 from learner_node.decomposition import measure
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
+from learner_node.experiments.pretraining import PRETRAINED_DIR
 from learner_node.experiments.runner import run_jobs
 from learner_node.plots import save_png
 from learner_node.skills import SKILL_NAMES
@@ -48,9 +48,11 @@ def _write_json(path: Path, data: dict) -> None:
         tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + '\n')
 
 
-def _measure(job: Sequence[int]) -> dict:
-    """``decomposition.measure`` of one (seed, pre-training, executions, episodes) job."""
-    return measure(*job)
+def _measure(job: tuple[int, int, int, int, str | None]) -> dict:
+    """``decomposition.measure`` of one job: seed, budgets, where pre-trained agents are shared."""
+    seed, pretrain, executions, episodes, shared = job
+    return measure(seed, pretrain, executions, episodes,
+                   pretrained_dir=None if shared is None else Path(shared))
 
 
 def _interval(values: list[float | None]) -> dict:
@@ -157,8 +159,9 @@ def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, 
         measured[job[0]] = result
 
     executor = PoolExecutor(workers) if executor is None else executor
+    shared = str(out / PRETRAINED_DIR) if executor.local else None
     failed = run_jobs('skills', executor, _measure,
-                      [(seed, pretrain, executions, episodes) for seed in seeds],
+                      [(seed, pretrain, executions, episodes, shared) for seed in seeds],
                       lambda job: f'seed {job[0]}', keep)
     if failed:
         raise ExperimentError(f'skills: {len(failed)} of {len(seeds)} seeds failed '
