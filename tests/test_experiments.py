@@ -32,7 +32,7 @@ from learner_node.experiments import (
     summarise_fig3,
     summarise_table1,
 )
-from learner_node.experiments.claims import demo_window, summarise_demo
+from learner_node.experiments.claims import demo_window, selector_calibration, summarise_demo
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
@@ -301,22 +301,24 @@ def test_a_stopped_run_resumes_and_bad_files_are_named(tmp_path: Path) -> None:
                              pretrain_executions=5, resume=True)
     assert resumed['resumed_tasks'] == 2 and resumed['claims'] == first['claims']
     assert set(resumed['diagnostics']['skills_and_selection']) >= {
-        'goal_for_by_last_kick', 'goal_against_by_last_kick'}
+        'goal_for_by_last_kick', 'goal_against_by_last_kick', 'selector_calibration'}
     # Other lengths are not resumed from: everything is played again.
     longer = run_experiment('fig1', seeds=1, episodes=4, workers=1, out=tmp_path,
                             pretrain_executions=5, resume=True)
     assert longer['resumed_tasks'] == 0
     assert read_results(directory, 'fig1', 1)[('handcoded', 0)]['return'].shape == (4,)
-    # A CSV of the previous version (no last_kick) still reads; attribution is left out.
-    for path in directory.glob('*.csv'):
-        with path.open(newline='') as f:
-            rows = [row[:-1] for row in csv.reader(f)]
-        with path.open('w', newline='') as f:
-            csv.writer(f).writerows(rows)
-    older = run_experiment('fig1', seeds=1, episodes=4, workers=1, out=tmp_path,
-                           pretrain_executions=5, resume=True)
-    assert older['resumed_tasks'] == 3 and older['claims'] == longer['claims']
-    assert 'goal_for_by_last_kick' not in older['diagnostics']['skills_and_selection']
+    # CSVs of the versions before (no calibration, then no last_kick either) still read; what
+    # needs the missing columns is left out.
+    for columns, left_out in ((3, 'selector_calibration'), (1, 'goal_for_by_last_kick')):
+        for path in directory.glob('*.csv'):
+            with path.open(newline='') as f:
+                rows = [row[:-columns] for row in csv.reader(f)]
+            with path.open('w', newline='') as f:
+                csv.writer(f).writerows(rows)
+        older = run_experiment('fig1', seeds=1, episodes=4, workers=1, out=tmp_path,
+                               pretrain_executions=5, resume=True)
+        assert older['resumed_tasks'] == 3 and older['claims'] == longer['claims']
+        assert left_out not in older['diagnostics']['skills_and_selection']
     bad = directory / 'handcoded_seed0.csv'
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
@@ -425,3 +427,11 @@ def test_the_ablation_plays_a_choice_of_its_variants(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r'only the ablation .* not fig1'):
         chosen_variants('fig1', ['handcoded'])
     assert chosen_variants('table1') == tuple(VARIANTS['fig2'])
+
+
+def test_the_selectors_calibration_is_per_choice_within_a_seed_then_over_seeds() -> None:
+    choices = np.array([[2, 2], [1, 3]])
+    chosen = np.array([[10.0, 6.0], [4.0, 8.0]])
+    received = np.array([[4.0, 2.0], [1.0, 3.0]])
+    assert selector_calibration(choices, chosen, received) == {
+        'chosen_value': 3.5, 'received': 1.25, 'choices_per_episode': 2.0}

@@ -9,6 +9,7 @@ import pytest
 from conftest import carried
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.linear import LearningParams
 from learner_node.skills import (
     APPROACH_ANY_SPEED,
     APPROACH_DIMS,
@@ -266,3 +267,42 @@ def test_the_shot_sees_its_speed_and_is_pre_trained_under_way() -> None:
     at_rest, under_way = Features(**held, v=0.0), Features(**held, v=0.6)
     assert shot.state(at_rest) != shot.state(under_way)
     assert at_rest_shot.state(at_rest) == at_rest_shot.state(under_way)
+
+
+@pytest.mark.parametrize('gamma', [1.0, 0.5])
+def test_the_calibration_sums_each_choices_value_and_the_return_received_after_it(
+        gamma: float) -> None:
+    agent = HierarchicalAgent(AgentConfig(selection_params=LearningParams(
+        alpha=0.1, gamma=gamma, lam=0.8, epsilon=0.3)))
+    # Two finished options, (value when chosen, reward received within it, cycles), and the
+    # running one, chosen at 1.5, which has received -0.3 in 2 cycles so far.
+    agent._options = [(5.0, -1.0, 10), (2.0, 100.0, 3)]
+    agent._chosen_value, agent._option_reward, agent._option_cycles = 1.5, -0.3, 2
+    third = -0.3
+    second = 100.0 + gamma ** 3 * third
+    first = -1.0 + gamma ** 10 * second
+    assert agent.episode_calibration() == (3, 8.5, pytest.approx(first + second + third,
+                                                                 abs=1e-12))
+
+
+def test_a_played_episodes_calibration_is_what_its_choices_valued_and_received(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    agent, world = HierarchicalAgent(seed=2), World(seed=2)
+    seen: list[tuple[float, float]] = []
+    begin = agent._begin_skill
+
+    def watched(option: int, f: Features, allowed: list[bool]):
+        seen.append((agent.episode_return, agent.selector.choice_values[option]))
+        return begin(option, f, allowed)
+
+    monkeypatch.setattr(agent, '_begin_skill', watched)
+    for _ in range(4):
+        seen.clear()
+        summary = play_episode(world, agent, 'goalkeeper')
+        # The state after a time limit begins the next episode too (its first choice is last).
+        mine = seen[:summary.choices]
+        assert summary.choices == len(mine) == sum(summary.skill_use.values())
+        assert summary.chosen_value == pytest.approx(sum(q for _, q in mine), abs=1e-9)
+        # gamma = 1: a choice receives every reward of the episode after it.
+        assert summary.received == pytest.approx(
+            sum(summary.episode_return - before for before, _ in mine), abs=1e-6)

@@ -63,6 +63,12 @@ class EpisodeSummary:
     """Sum of the skill-level returns of the executions that ended, per skill."""
     last_kick: str = ''
     """The skill that last kicked the ball from the fingers ('' if none kicked)."""
+    choices: int = 0
+    """The selector's choices (options started)."""
+    chosen_value: float = 0.0
+    """Their values when chosen, summed (``HierarchicalAgent.episode_calibration``)."""
+    received: float = 0.0
+    """The selection-level returns received from each choice to the episode's end, summed."""
 
 
 class LearnerDriver:
@@ -91,7 +97,7 @@ class LearnerDriver:
             a.episodes, a.episode_return, a.episode_steps, reason,
             self._goals[0], self._goals[1],
             Counter(a.episode_skill_use), Counter(a.episode_owning), Counter(a.episode_outcomes),
-            Counter(a.episode_skill_return), a.last_kick)
+            Counter(a.episode_skill_return), a.last_kick, *a.episode_calibration())
         self.in_episode = False
 
     def on_state(self, state: WorldStateData) -> DriverCommand:

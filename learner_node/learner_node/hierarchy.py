@@ -231,6 +231,11 @@ class HierarchicalAgent:
         """Skills chosen while owning the ball, since the agent was made (Table 1)."""
         self._option_reward = 0.0
         self._option_cycles = 0
+        self._chosen_value: float | None = None
+        """The selector's value of the running option when it was chosen."""
+        self._options: list[tuple[float, float, int]] = []
+        """The episode's finished options: chosen value, reward received (discounted within
+        it) and cycles, for ``episode_calibration``."""
         self._score = (0, 0)
         self._last: Features | None = None
         """The situation the agent last acted in (where a time limit cuts an episode)."""
@@ -264,6 +269,7 @@ class HierarchicalAgent:
         name = SKILL_NAMES[option]
         self.active, self.skill_age = name, 0
         self._option_reward, self._option_cycles = 0.0, 0
+        self._chosen_value = self.selector.choice_values[option]
         self.episode_skill_use[name] += 1
         self.skills[name].learner.learning = self.config.learn_skills
         if f.ball_in_fingers:
@@ -273,6 +279,7 @@ class HierarchicalAgent:
 
     def _select(self, f: Features) -> Command:
         """Close the selector's step for the finished skill and start the next one."""
+        self._close_option()
         allowed = self._allowed(f)
         state = self._selector_state(f)
         if self.selector.active:
@@ -291,9 +298,35 @@ class HierarchicalAgent:
         self._score = (f.goals_for, f.goals_against)
         return reward
 
+    def _close_option(self) -> None:
+        """Keep the running option's chosen value and what it received, as it ends."""
+        if self._chosen_value is not None:
+            self._options.append((self._chosen_value, self._option_reward, self._option_cycles))
+            self._chosen_value = None
+
+    def episode_calibration(self) -> tuple[int, float, float]:
+        """The episode's selector choices so far, their values summed, their returns summed.
+
+        Values as chosen, returns as received from each choice to the episode's end. Per choice
+        they show whether the values have learned what the choices bring: a value far above
+        what is received is an optimistic one. The return after a choice is its option's reward
+        plus, discounted by its length, the return after the next choice; a time limit ends it
+        (no bootstrap).
+        """
+        options = [*self._options]
+        if self._chosen_value is not None:
+            options.append((self._chosen_value, self._option_reward, self._option_cycles))
+        gamma, after, chosen, received = self.config.selection_params.gamma, 0.0, 0.0, 0.0
+        for value, reward, cycles in reversed(options):
+            after = reward + gamma ** cycles * after
+            chosen += value
+            received += after
+        return len(options), chosen, received
+
     def begin_episode(self, f: Features) -> Command:
         """The first command of an episode."""
         self.abandon()
+        self._options = []
         self._score = (f.goals_for, f.goals_against)
         self.episode_return, self.episode_steps = 0.0, 0
         self.episode_skill_use = Counter()
@@ -367,6 +400,7 @@ class HierarchicalAgent:
                 runner.abandon()
         if self.selector.active:
             self.selector.step(self._option_reward, self._option_cycles, None, terminal=True)
+        self._close_option()
         self.active = None
         self.episodes += 1
 
@@ -388,6 +422,7 @@ class HierarchicalAgent:
 
     def abandon(self) -> None:
         """Close every open step without a TD update (source change, stale input, new episode)."""
+        self._close_option()
         if self.active is not None:
             self.skills[self.active].abandon()
         self.selector.abandon()

@@ -78,6 +78,8 @@ class LinearLearner:
         """Updates made (or refused)."""
         self._tiles: list[int] | None = None
         self._action = -1
+        self.choice_values: list[float] = []
+        """Every action's value in the state of the last choice, as the choice saw them."""
 
     def _views_of(self, w: array) -> tuple[np.ndarray, np.ndarray]:
         """(actions x table) and (table x actions) numpy views of the weights' memory."""
@@ -141,8 +143,9 @@ class LinearLearner:
 
     def _choose(self, state: Sequence[float], allowed: Sequence[bool] | None) -> tuple[int, bool]:
         self._tiles = self.tiles(state)
-        action, greedy = epsilon_greedy(self._row_sums(self._tiles), self.params.epsilon,
-                                        self.rng, allowed)
+        self.choice_values = self._row_sums(self._tiles)
+        action, greedy = epsilon_greedy(self.choice_values, self.params.epsilon, self.rng,
+                                        allowed)
         self._action = action
         return action, greedy
 
@@ -246,7 +249,8 @@ class SmdpQLambda(LinearLearner):
         discount = self.params.gamma ** duration
         tiles = self.tiles(state)
         self._update(delta + discount * self._best(tiles, allowed))
-        option, greedy = epsilon_greedy(self._row_sums(tiles), self.params.epsilon, self.rng,
+        self.choice_values = self._row_sums(tiles)
+        option, greedy = epsilon_greedy(self.choice_values, self.params.epsilon, self.rng,
                                         allowed)
         self._tiles, self._action = tiles, option
         if greedy:

@@ -38,10 +38,12 @@ CSV_FIELDS = ('episode', 'return', 'steps', 'reason', 'goals_for', 'goals_agains
               *(f'own_{name}' for name in SKILL_NAMES),
               *(f'success_{name}' for name in SKILL_NAMES),
               *(f'failure_{name}' for name in SKILL_NAMES),
-              *(f'skill_return_{name}' for name in SKILL_NAMES), 'last_kick')
+              *(f'skill_return_{name}' for name in SKILL_NAMES), 'last_kick',
+              'choices', 'chosen_value', 'received')
 """Per episode: executions started (use_), chosen while owning the ball (own_), ended in
-success or failure, the sum of the skill-level returns of those that ended, and the skill that
-last kicked the ball from the fingers (to whom a goal goes)."""
+success or failure, the sum of the skill-level returns of those that ended, the skill that
+last kicked the ball from the fingers (to whom a goal goes), and the selector's calibration:
+its choices, their values when chosen and the returns received from them, each summed."""
 
 
 def summary_row(summary: EpisodeSummary) -> list:
@@ -52,7 +54,8 @@ def summary_row(summary: EpisodeSummary) -> list:
             *(summary.owning_use[name] for name in SKILL_NAMES),
             *(summary.outcomes[name, 'success'] for name in SKILL_NAMES),
             *(summary.outcomes[name, 'failure'] for name in SKILL_NAMES),
-            *(summary.skill_return[name] for name in SKILL_NAMES), summary.last_kick]
+            *(summary.skill_return[name] for name in SKILL_NAMES), summary.last_kick,
+            summary.choices, summary.chosen_value, summary.received]
 
 
 def perceive(processor: WorldModelProcessor, model: WorldModel) -> WorldStateData:

@@ -370,8 +370,9 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
     """How each learner's skills fare in the game over its last ``window`` episodes.
 
     Per skill: executions started per episode and the share of those that ended which
-    succeeded; per variant: the share of episodes ending in a goal for and against, and which
-    skill had last kicked the ball from the fingers when each kind of goal fell.
+    succeeded; per variant: the share of episodes ending in a goal for and against, which
+    skill had last kicked the ball from the fingers when each kind of goal fell, and the
+    selector's calibration (``selector_calibration``).
     """
     out = {}
     for variant in _variants(results):
@@ -399,7 +400,23 @@ def diagnostics(results: Results, settings: dict[str, Setting], window: int) -> 
                 total = max(1, sum(by.values()))
                 out[variant][f'{reason.lower()}_by_last_kick'] = {
                     k or 'no kick': round(n / total, 3) for k, n in by.most_common()}
+        if all('choices' in t for (v, _), t in results.items() if v == variant):
+            out[variant]['selector_calibration'] = selector_calibration(
+                last('choices'), last('chosen_value'), last('received'))
     return out
+
+
+def selector_calibration(choices: np.ndarray, chosen: np.ndarray, received: np.ndarray) -> dict:
+    """The selector's mean value of its choices beside the mean return received from them.
+
+    Arrays of (seeds x episodes) sums per episode; per choice within each seed, then the mean
+    over seeds. A value well above what is received is optimistic: the choices are driven by
+    values that have not learned what they bring.
+    """
+    counts = np.maximum(choices.sum(axis=1), 1)
+    value, got = chosen.sum(axis=1) / counts, received.sum(axis=1) / counts
+    return {'chosen_value': round(float(value.mean()), 2), 'received': round(float(got.mean()), 2),
+            'choices_per_episode': round(float(choices.mean()), 2)}
 
 
 SUMMARIES: dict[str, Callable[[Results], dict]] = {

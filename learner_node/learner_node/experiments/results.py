@@ -18,9 +18,12 @@ Results = dict[tuple[str, int], Table]
 
 
 TEXT_FIELDS = ('reason', 'last_kick')
-OPTIONAL_FIELDS = ('last_kick',)
-"""Columns that CSVs of the previous version lack; their summaries leave out what needs them."""
-KNOWN_HEADERS = (CSV_FIELDS, tuple(f for f in CSV_FIELDS if f not in OPTIONAL_FIELDS))
+CALIBRATION_FIELDS = ('choices', 'chosen_value', 'received')
+"""The selector's calibration, which CSVs written before 2026-12-21 lack."""
+KNOWN_HEADERS = tuple(tuple(f for f in CSV_FIELDS if f not in missing) for missing in (
+    (), CALIBRATION_FIELDS, ('last_kick', *CALIBRATION_FIELDS)))
+"""The headers of this version and of the two before it (without the calibration, and without
+the last kick too); summaries leave out what needs a missing column."""
 
 
 def _table(rows: Sequence[Sequence], header: Sequence[str] = CSV_FIELDS) -> Table:
