@@ -53,6 +53,11 @@ SELECTOR_GROUPS = (
 """Per-object tilings of the selector's state: the ball, the opponent, the goal, and the ball
 against the goal. One joint tiling of all eight features visited each (tile, option) only 3-4
 times in 500 episodes, so the optimistic initial 0 drove the choices."""
+SELECTOR_GROUPS_AND_JOINT = (*SELECTOR_GROUPS, tuple(d.name for d in SELECTOR_DIMS))
+"""Tried (the ablation's ``selector_groups_and_joint``): the per-object tilings and the one
+joint tiling together, for the per-object groups' quick generalisation and the joint
+tiling's resolution (re-measured with this design, the joint tiling alone ends higher over the
+last 100 episodes but learns slower)."""
 SELECTION_STEP_REWARD = -0.1
 """Selection level: reward per cycle. Small beside a goal, so that conceding (-100) is never
 worth more than playing on to the time limit (600 cycles: -60). The paper's -1 per cycle made

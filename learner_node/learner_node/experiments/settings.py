@@ -12,7 +12,13 @@ from pathlib import Path
 
 from learner_node.driver import EpisodeSummary
 from learner_node.experiments.pretraining import pretrained_agent
-from learner_node.hierarchy import AgentConfig, HierarchicalAgent, cycle_reward, freeze
+from learner_node.hierarchy import (
+    SELECTOR_GROUPS_AND_JOINT,
+    AgentConfig,
+    HierarchicalAgent,
+    cycle_reward,
+    freeze,
+)
 from learner_node.skills import (
     APPROACH_ANY_SPEED,
     APPROACH_DRIVES_ON,
@@ -216,6 +222,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
     'ablation': {
         'all_changes': Setting('goalkeeper', AgentConfig()),
         'joint_selector_tiling': Setting('goalkeeper', AgentConfig(selector_groups=None)),
+        # tried: the per-object tilings and the joint one together (README)
+        'selector_groups_and_joint': Setting('goalkeeper', AgentConfig(
+            selector_groups=SELECTOR_GROUPS_AND_JOINT)),
         'timeouts_not_bootstrapped': Setting('goalkeeper',
                                              AgentConfig(bootstrap_timeouts=False)),
         'paper_step_reward': Setting('goalkeeper', AgentConfig(selection_step_reward=-1.0)),
