@@ -323,6 +323,10 @@ def step_build(force: bool) -> bool:
           flush=True)
     clear_stamp('build')
     env = build_env()
+    # colcon marks the install base's layout on each run unless the mark is already there: two
+    # runs starting into a fresh venv raced, one reading the file the other had just truncated
+    # ("created with the layout ''"). Marked first, neither writes it.
+    (VENV / '.colcon_install_layout').write_text('merged\n')
     commands = {'interfaces': colcon_build('interfaces', ['--packages-select', *interfaces]),
                 'python': colcon_build('python', ['--packages-ignore', *interfaces])}
     try:
