@@ -226,9 +226,12 @@ def test_ctrl_c_stops_a_recording_graph_and_the_bag_is_complete(
             msg = deserialize_message(raw, import_type(connection.msgtype))
             cycles[connection.topic].append(msg.cycle if hasattr(msg, 'cycle') else msg.episode)
     # The scene: one marker array, odometry and transform per world model drawn (at most
-    # LOCKSTEP_VIEW_RATE a second in lockstep).
+    # LOCKSTEP_VIEW_RATE a second in lockstep). They are three publications: the stop can fall
+    # between those of the last one drawn (as it can between the last world model and its
+    # command, below), so the counts may differ by that one.
     drawn = len(scene['/field_markers'])
-    assert drawn >= 10 and len(scene['/odom']) == len(scene['/tf']) == drawn
+    views = [len(scene[t]) for t in ('/field_markers', '/odom', '/tf')]
+    assert drawn >= 10 and max(views) - min(views) <= 1, views
     assert {m.header.frame_id for m in scene['/field_markers'][-1].markers} == {'field'}
     assert scene['/tf'][-1].transforms[0].child_frame_id == 'base_link'
     assert scene['/tf_static'][0].transforms[0].child_frame_id == 'kicker'
