@@ -185,7 +185,8 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
 
 
 def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
-            kicker: KickerConfig = NORMAL_KICKER, pretrained_dir: Path | None = None) -> dict:
+            kicker: KickerConfig = NORMAL_KICKER,
+            pretrained_dir: str | Path | None = None) -> dict:
     """Every measure of the skills experiment for one seed, as plain numbers.
 
     Skills are pre-trained alone (world ``seed``; shared through ``pretrained_dir`` with the

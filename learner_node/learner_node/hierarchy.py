@@ -303,11 +303,16 @@ class HierarchicalAgent:
         self._score = (f.goals_for, f.goals_against)
         return reward
 
+    def _running_option(self) -> list[tuple[float, float, int]]:
+        """The running option as ``_options`` keeps one (none: an empty list)."""
+        if self._chosen_value is None:
+            return []
+        return [(self._chosen_value, self._option_reward, self._option_cycles)]
+
     def _close_option(self) -> None:
         """Keep the running option's chosen value and what it received, as it ends."""
-        if self._chosen_value is not None:
-            self._options.append((self._chosen_value, self._option_reward, self._option_cycles))
-            self._chosen_value = None
+        self._options += self._running_option()
+        self._chosen_value = None
 
     def episode_calibration(self) -> tuple[int, float, float]:
         """The episode's selector choices so far, their values summed, their returns summed.
@@ -318,9 +323,7 @@ class HierarchicalAgent:
         plus, discounted by its length, the return after the next choice; a time limit ends it
         (no bootstrap).
         """
-        options = [*self._options]
-        if self._chosen_value is not None:
-            options.append((self._chosen_value, self._option_reward, self._option_cycles))
+        options = self._options + self._running_option()
         gamma, after, chosen, received = self.config.selection_params.gamma, 0.0, 0.0, 0.0
         for value, reward, cycles in reversed(options):
             after = reward + gamma ** cycles * after

@@ -30,6 +30,7 @@ import sim_node
 import worldmodel_node
 from learner_node import skills
 from learner_node.checkpoint import VERSION, CheckpointError, load, save
+from learner_node.experiments.executors import Executor
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import pretrain
@@ -38,6 +39,14 @@ from sim_node.world import World
 
 PRETRAINED_DIR = 'pretrained'
 """The directory of ``--out`` that holds the pre-trained agents."""
+
+
+def shared_pretraining(out: Path, executor: Executor) -> str | None:
+    """Where the tasks of a run under ``out`` share pre-trained agents (None: they don't).
+
+    Only workers of this machine share them: a remote cluster's nodes see another disk.
+    """
+    return str(out / PRETRAINED_DIR) if executor.local else None
 
 
 @cache
@@ -83,12 +92,13 @@ def pretraining_key(seed: int, executions: int, config: AgentConfig,
 
 
 def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: KickerConfig,
-                     directory: Path | None = None) -> HierarchicalAgent:
+                     directory: str | Path | None = None) -> HierarchicalAgent:
     """An agent of ``config`` (learning its skills) whose skills were pre-trained alone.
 
     ``executions`` per skill with ``kicker``, agent and pre-training world seeded ``seed``.
     With ``directory``, an agent pre-trained alike before is loaded from there instead, and
-    one pre-trained here is saved there.
+    one pre-trained here is saved there. A load is all or nothing, so an agent whose file
+    cannot be loaded is pre-trained as it is.
     """
     agent = HierarchicalAgent(replace(config, learn_skills=True), seed=seed)
     key = None if directory is None else pretraining_key(seed, executions, config, kicker)
@@ -100,7 +110,6 @@ def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: Ki
         except CheckpointError as error:
             print(f'pre-training again: {error}', file=sys.stderr)
             path.unlink(missing_ok=True)  # replaced below, not kept beside the new one as .prev
-            agent = HierarchicalAgent(replace(config, learn_skills=True), seed=seed)
     pretrain(agent, World(WorldConfig(kicker=kicker), seed=seed), list(SKILL_NAMES),
              executions, show=False)
     if path is not None:

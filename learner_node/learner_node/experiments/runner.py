@@ -17,7 +17,7 @@ from typing import TypeVar
 from learner_node.experiments.claims import ABLATION_REFERENCE, SUMMARIES, WINDOW, diagnostics
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
 from learner_node.experiments.plots import plot_experiment
-from learner_node.experiments.pretraining import PRETRAINED_DIR
+from learner_node.experiments.pretraining import shared_pretraining
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.results import Results, read_results, task_file
 from learner_node.experiments.settings import DERIVED, VARIANTS, Task, play
@@ -98,7 +98,7 @@ def chosen_variants(name: str, variants: Sequence[str] | None = None) -> tuple[s
 def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directory: Path,
                pretrain_executions: int, resume: bool, seed_base: int,
                task_function: Callable[[Task], list[list]],
-               variants: tuple[str, ...], pretrained_dir: Path | None) -> tuple[Results, dict]:
+               variants: tuple[str, ...], pretrained_dir: str | None) -> tuple[Results, dict]:
     """Play the tasks of an experiment on ``executor``, writing each one's CSV as it ends.
 
     With ``resume``, the tasks an earlier run of the same seeds, episodes and pre-training
@@ -109,9 +109,8 @@ def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directo
     run = {'experiment': name, 'seeds': seeds, 'seed_base': seed_base, 'episodes': episodes,
            'pretrain_executions': pretrain_executions}
     task_seconds = _load_run(directory, run) if resume else {}
-    shared = None if pretrained_dir is None else str(pretrained_dir)
     # Variant after variant: the first variant's tasks pre-train each seed, the others load it.
-    tasks = [Task(name, variant, seed, episodes, pretrain_executions, shared)
+    tasks = [Task(name, variant, seed, episodes, pretrain_executions, pretrained_dir)
              for variant in variants for seed in range(seed_base, seed_base + seeds)]
     todo = [t for t in tasks if task_file(t.variant, t.seed) not in task_seconds]
     _save_run(directory, run, task_seconds)
@@ -152,7 +151,7 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
     start = time.monotonic()
     source, played = DERIVED.get(name, name), chosen_variants(name, variants)
     executor = PoolExecutor(workers) if executor is None else executor
-    pretrained_dir = out / PRETRAINED_DIR if executor.local else None
+    pretrained_dir = shared_pretraining(out, executor)
     results, record = _run_tasks(source, seeds, episodes, executor, out / source,
                                  pretrain_executions, resume or name in DERIVED, seed_base,
                                  task_function, played, pretrained_dir)
@@ -163,7 +162,7 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
                    episodes=episodes,
                    workers=workers, executor=executor.description,
                    pretrain_executions=pretrain_executions, episodes_from=str(out / source),
-                   pretrained_agents=None if pretrained_dir is None else str(pretrained_dir),
+                   pretrained_agents=pretrained_dir,
                    **record)
     directory = out / name
     directory.mkdir(parents=True, exist_ok=True)

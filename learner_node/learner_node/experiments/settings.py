@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 from learner_node.driver import EpisodeSummary
 from learner_node.experiments.pretraining import pretrained_agent
@@ -129,8 +128,7 @@ def pretrained(task: Task, config: AgentConfig,
 
     Pre-training always learns, whatever ``config.learn_skills`` says for the game after it.
     """
-    agent = pretrained_agent(task.seed, task.pretrain, config, kicker,
-                             None if task.pretrained_dir is None else Path(task.pretrained_dir))
+    agent = pretrained_agent(task.seed, task.pretrain, config, kicker, task.pretrained_dir)
     agent.config.learn_skills = config.learn_skills
     agent.apply_switches()
     return agent

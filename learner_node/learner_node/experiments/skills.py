@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from learner_node.decomposition import measure
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
-from learner_node.experiments.pretraining import PRETRAINED_DIR
+from learner_node.experiments.pretraining import shared_pretraining
 from learner_node.experiments.runner import run_jobs
 from learner_node.plots import save_png
 from learner_node.skills import SKILL_NAMES
@@ -51,8 +51,7 @@ def _write_json(path: Path, data: dict) -> None:
 def _measure(job: tuple[int, int, int, int, str | None]) -> dict:
     """``decomposition.measure`` of one job: seed, budgets, where pre-trained agents are shared."""
     seed, pretrain, executions, episodes, shared = job
-    return measure(seed, pretrain, executions, episodes,
-                   pretrained_dir=None if shared is None else Path(shared))
+    return measure(seed, pretrain, executions, episodes, pretrained_dir=shared)
 
 
 def _interval(values: list[float | None]) -> dict:
@@ -159,7 +158,7 @@ def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, 
         measured[job[0]] = result
 
     executor = PoolExecutor(workers) if executor is None else executor
-    shared = str(out / PRETRAINED_DIR) if executor.local else None
+    shared = shared_pretraining(out, executor)
     failed = run_jobs('skills', executor, _measure,
                       [(seed, pretrain, executions, episodes, shared) for seed in seeds],
                       lambda job: f'seed {job[0]}', keep)
