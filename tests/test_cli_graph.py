@@ -130,15 +130,18 @@ Check = Callable[[subprocess.CompletedProcess], bool]
 
 def ros2_until(env: dict[str, str], *checks: tuple[Check, tuple[str, ...]],
                attempts: int = 4) -> list[subprocess.CompletedProcess]:
-    """Listing verbs, run at once; those whose output is not the expected one yet, again."""
-    results: dict[int, subprocess.CompletedProcess] = {}
-    pending = list(range(len(checks)))
-    for _ in range(attempts):
-        results.update(zip(pending, ros2_all(env, *(checks[i][1] for i in pending)),
-                           strict=True))
-        pending = [i for i in pending if not checks[i][0](results[i])]
+    """Listing verbs, run at once; those whose output is not the expected one yet, again.
+
+    Again means one at a time: each running ``ros2`` is a hidden node of the graph, so a
+    listing with ``-a`` run beside others counts them (as ros2cli's counts its daemon).
+    """
+    results = dict(enumerate(ros2_all(env, *(argv for _, argv in checks))))
+    for _ in range(attempts - 1):
+        pending = [i for i in results if not checks[i][0](results[i])]
         if not pending:
             break
+        for i in pending:
+            results[i] = ros2_all(env, checks[i][1])[0]
     return [results[i] for i in range(len(checks))]
 
 
