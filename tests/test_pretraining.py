@@ -11,7 +11,12 @@ import pytest
 from learner_node.decomposition import measure
 from learner_node.experiments import pretraining
 from learner_node.experiments.executors import LOCAL, PoolExecutor, RayExecutor
-from learner_node.experiments.pretraining import pretrained_agent, pretraining_key
+from learner_node.experiments.pretraining import (
+    PRETRAINED_DIR,
+    pretrained_agent,
+    pretraining_key,
+    shared_pretraining,
+)
 from learner_node.experiments.runner import run_task
 from learner_node.experiments.settings import Task
 from learner_node.hierarchy import AgentConfig
@@ -98,6 +103,25 @@ def test_the_name_tells_apart_whatever_pre_training_depends_on(
 def test_only_workers_of_this_machine_share_pre_trained_agents() -> None:
     assert PoolExecutor(2).local and RayExecutor(LOCAL).local
     assert not RayExecutor('auto').local and not RayExecutor('head:6379').local
+
+
+def test_a_run_removes_the_files_of_other_source_trees(tmp_path: Path,
+                                                        capsys: pytest.CaptureFixture) -> None:
+    directory = tmp_path / PRETRAINED_DIR
+    directory.mkdir()
+    mine = pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER)
+    kept = [directory / f'{mine}.npz', directory / f'{mine}.npz.prev']
+    stale = [directory / f'{"0" * 12}-{"1" * 32}.npz', directory / 'unnamed.npz']
+    for path in (*kept, *stale):
+        path.write_bytes(b'x' * 1000)
+    assert shared_pretraining(tmp_path, RayExecutor('auto')) is None
+    assert all(path.exists() for path in (*kept, *stale))  # a remote run does not touch them
+    assert shared_pretraining(tmp_path, PoolExecutor(2)) == str(directory)
+    assert sorted(directory.iterdir()) == sorted(kept)
+    assert f'removed 2 pre-trained agents of other source trees from {directory}' in (
+        capsys.readouterr().err)
+    assert shared_pretraining(tmp_path / 'new', PoolExecutor(2)) == str(
+        tmp_path / 'new' / PRETRAINED_DIR)  # nothing there yet: nothing to remove
 
 
 def test_the_skills_experiment_shares_its_seeds_pre_training(tmp_path: Path) -> None:

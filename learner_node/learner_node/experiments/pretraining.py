@@ -11,7 +11,9 @@ configuration.
 
 A file is named by a hash of everything pre-training depends on, the source code of the
 trainer's packages included (``source_fingerprint``), so an edited tree never reads a file of
-another; a file that cannot be loaded is pre-trained again and replaced. Skills replaced by a
+another; a file that cannot be loaded is pre-trained again and replaced. The name starts with
+the source's own short hash, so a run removes the files of other trees, which it could never
+read (``prune``). Skills replaced by a
 definition that is not one of ``learner_node.skills``' named ones cannot be told apart by their
 data (their conditions are functions), so such a learner is not cached.
 """
@@ -41,12 +43,42 @@ PRETRAINED_DIR = 'pretrained'
 """The directory of ``--out`` that holds the pre-trained agents."""
 
 
+SOURCE_PREFIX = 12
+"""Hex digits of ``source_fingerprint`` that begin each file's name (the tree it was made by)."""
+
+
 def shared_pretraining(out: Path, executor: Executor) -> str | None:
     """Where the tasks of a run under ``out`` share pre-trained agents (None: they don't).
 
-    Only workers of this machine share them: a remote cluster's nodes see another disk.
+    Only workers of this machine share them: a remote cluster's nodes see another disk. The
+    files other source trees left there are removed first (``prune``).
     """
-    return str(out / PRETRAINED_DIR) if executor.local else None
+    if not executor.local:
+        return None
+    directory = out / PRETRAINED_DIR
+    prune(directory)
+    return str(directory)
+
+
+def prune(directory: Path) -> int:
+    """Remove the files of ``directory`` that another source tree made; how many were removed.
+
+    Their names begin with another tree's ``source_fingerprint``, so no run of this tree would
+    read them (about 19 MB a seed). What is removed is said on stderr.
+    """
+    mine = source_fingerprint()[:SOURCE_PREFIX]
+    stale = [p for p in directory.glob('*') if p.is_file() and not p.name.startswith(mine)]
+    size = 0
+    for path in stale:
+        try:
+            size += path.stat().st_size
+            path.unlink()
+        except FileNotFoundError:  # removed meanwhile by another run
+            continue
+    if stale:
+        print(f'removed {len(stale)} pre-trained agents of other source trees from {directory} '
+              f'({size / 1e6:.0f} MB)', file=sys.stderr)
+    return len(stale)
 
 
 @cache
@@ -88,7 +120,8 @@ def pretraining_key(seed: int, executions: int, config: AgentConfig,
     inputs = {'checkpoint_version': VERSION, 'code': source_fingerprint(), 'seed': seed,
               'executions': executions, 'kicker': asdict(kicker), 'replaced_skills': replaced,
               'skill_params': asdict(config.skill_params), 'robot': asdict(config.robot)}
-    return hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:32]
+    digest = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()[:32]
+    return f'{inputs["code"][:SOURCE_PREFIX]}-{digest}'
 
 
 def pretrained_agent(seed: int, executions: int, config: AgentConfig, kicker: KickerConfig,
