@@ -6,6 +6,8 @@ import csv
 import io
 import json
 import math
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -410,6 +412,17 @@ def test_progress_counts_done_running_and_failed(tty: bool) -> None:
     if not tty:
         first = 'fig1: 1/4 tasks, 2 running, 0 failed [00:00 elapsed, ? left]'
         assert text.splitlines()[0] == first
+
+
+def test_a_pooled_run_ends_without_leaking_a_semaphore(tmp_path: Path) -> None:
+    # tqdm's default lock made a process-shared semaphore in every pool worker, and the
+    # resource tracker warned of it at each experiment's end.
+    run = subprocess.run([sys.executable, '-m', 'learner_node.experiments.cli', 'fig1',
+                          '--seeds', '2', '--episodes', '2', '--pretrain', '3', '--workers', '2',
+                          '--out', str(tmp_path)], capture_output=True, text=True, timeout=240)
+    assert run.returncode == 0, run.stderr
+    assert 'fig1: 6/6 tasks, 0 running, 0 failed' in run.stderr
+    assert 'resource_tracker' not in run.stderr, run.stderr
 
 
 def test_the_ablation_plays_a_choice_of_its_variants(tmp_path: Path) -> None:

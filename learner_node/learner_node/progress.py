@@ -4,14 +4,22 @@ tqdm redraws its status line with carriage returns, which pile up in a file or a
 ``Lines`` turns each redraw into a line of its own, and the callers redraw far less often.
 ``ProgressBar`` is the trainer's and the demo's (with a live figure); the experiments' task
 progress (``experiments.progress``) is built on ``bar`` too.
+
+Each process draws only its own bars, so tqdm gets a thread lock: its default also makes a
+process-shared semaphore, which an experiment's pool workers (ended by the pool, not by an
+exit) left behind, and the resource tracker then warned of a leaked semaphore at every
+experiment's end (tqdm/tqdm#1677).
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 from typing import Any, TextIO
 
 from tqdm import tqdm
+
+tqdm.set_lock(threading.RLock())
 
 
 class Lines:
