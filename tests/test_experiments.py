@@ -246,13 +246,23 @@ def test_fig2_claims_on_crossing_curves() -> None:
     episodes, rng = 400, np.random.default_rng(0)
     results = {}
     for seed in range(5):
+        # The normal kicker scores every 2nd episode and concedes every 4th (every 8th in seed
+        # 1); the strong one scores and concedes as often, in seed 0 twice as often.
         results[('normal_kicker', seed)] = synthetic(
-            episodes, **{'return': np.linspace(-300, -100, episodes) + rng.normal(0, 5, episodes)})
+            episodes, **{'return': np.linspace(-300, -100, episodes) + rng.normal(0, 5, episodes),
+                         'goals_for': np.arange(episodes) % 2 == 0,
+                         'goals_against': np.arange(episodes) % (8 if seed == 1 else 4) == 1})
         results[('strong_kicker', seed)] = synthetic(
-            episodes, **{'return': -200 + rng.normal(0, 5, episodes)})
+            episodes, **{'return': -200 + rng.normal(0, 5, episodes),
+                         'goals_for': np.arange(episodes) % 2 == 0,
+                         'goals_against': np.arange(episodes) % (1 if seed == 0 else 2) == 0})
         results[('handcoded', seed)] = synthetic(episodes, **{'return': -50.0})
     claims = summarise_fig2(results)['claims']
     assert [c['holds'] for c in claims[:2]] == [True, True]
+    assert claims[3]['numbers']['difference']['mean'] == pytest.approx((4 * 0.25 + 0.375) / 5)
+    assert claims[3]['claim'].startswith('the normal kicker wins') and claims[3]['holds']
+    assert claims[4]['numbers']['goals_against_per_episode']['mean'] == pytest.approx(0.6)
+    assert claims[4]['holds'] is False  # level in four seeds, behind in one
     crossing = claims[2]['numbers']['normal_stays_above_strong_from_episode']
     # The 100-episode trailing mean of the rising line passes -200 about 50 episodes late.
     assert 230 <= crossing <= 275

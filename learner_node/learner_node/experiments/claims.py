@@ -168,7 +168,24 @@ def summarise_fig2(results: Results) -> dict:
         _claim('where the curves cross and stand against the hand-coded baseline (descriptive)',
                {'normal_stays_above_strong_from_episode': _crossing(normal, strong),
                 'handcoded_mean_return': handcoded_baseline(results)[1]}, None),
+        *(_wins(results, kicker, window) for kicker in ('normal_kicker', 'strong_kicker')),
     ]}
+
+
+def _wins(results: Results, variant: str, window: int) -> dict:
+    """The claim that a learner scores more goals than the hand-coded player concedes it.
+
+    Per seed, goals for less goals against per episode over the last ``window`` episodes; the
+    one-sample test says whether that is above 0 over seeds (issue 13's target for fig2).
+    """
+    scored = seed_curves(results, variant, 'goals_for')[:, -window:].mean(axis=1)
+    conceded = seed_curves(results, variant, 'goals_against')[:, -window:].mean(axis=1)
+    return _claim(f'the {variant.replace("_", " ")} wins against the 1/3-speed hand-coded '
+                  f'player over the last {window} episodes (more goals for than against)',
+                  _intervals({'goals_for_per_episode': scored,
+                              'goals_against_per_episode': conceded,
+                              'difference': scored - conceded}),
+                  greater_than(scored - conceded, 0.0))
 
 
 PAPER_TABLE1 = {'normal_kicker': {'dribbleBall': 48.9, 'shootGoal': 37.0},
