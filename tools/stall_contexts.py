@@ -7,6 +7,8 @@ goalkeeper, an end wall or goal, a side wall, or nothing ("open"). It also count
 whose end handed over to freeFromStall. Run it from the repository root:
 
     .venv/bin/python tools/stall_contexts.py --seed 0 --episodes 500 [--selection-only]
+
+(``--pretrain N`` as the experiments' option; 1000 by default, as theirs.)
 """
 
 from __future__ import annotations
@@ -43,13 +45,14 @@ def near(world: World) -> str:
     return '+'.join(found) or 'open'
 
 
-def watch(seed: int, episodes: int, variant: str) -> tuple[Counter, Counter, float]:
+def watch(seed: int, episodes: int, variant: str,
+          pretrain: int = PRETRAIN_EXECUTIONS) -> tuple[Counter, Counter, float]:
     """Stalled cycles per (skill, surroundings), what freeFromStall followed, the mean return.
 
     The episodes are those of fig1's CSV of the seed and variant.
     """
     setting = VARIANTS['fig1'][variant]
-    task = Task('fig1', variant, seed, episodes, PRETRAIN_EXECUTIONS, None)
+    task = Task('fig1', variant, seed, episodes, pretrain, None)
     agent = pretrained(task, setting.agent, setting.pretrain_kicker)
     game = HeadlessGame(game_world(setting, task), agent, setting.scenario)
     stalls, handed = Counter(), Counter()
@@ -74,13 +77,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--episodes', type=int, default=500)
+    parser.add_argument('--pretrain', type=int, default=PRETRAIN_EXECUTIONS,
+                        help='pre-training executions a skill (as the experiments take them)')
     parser.add_argument('--selection-only', action='store_true',
                         help="fig1's selection-only learner (skills frozen in the game)")
     args = parser.parse_args()
-    if args.seed < 0 or args.episodes < 1:
-        parser.error('--seed must not be negative and --episodes must be positive')
+    if args.seed < 0 or args.episodes < 1 or args.pretrain < 1:
+        parser.error('--seed must not be negative, --episodes and --pretrain positive')
     variant = 'selection_only' if args.selection_only else 'skills_and_selection'
-    stalls, handed, mean = watch(args.seed, args.episodes, variant)
+    stalls, handed, mean = watch(args.seed, args.episodes, variant, args.pretrain)
     print(f'{variant}, seed {args.seed}, {args.episodes} episodes (mean return {mean:+.2f}): '
           f'{sum(stalls.values())} stalled cycles; freeFromStall chosen after: '
           f'{dict(handed.most_common())}')
