@@ -428,7 +428,8 @@ def selector_calibration(choices: np.ndarray, chosen: np.ndarray, received: np.n
 
     Arrays of (seeds x episodes) sums per episode; per choice within each seed, then the mean
     over seeds. A value well above what is received is optimistic: the choices are driven by
-    values that have not learned what they bring.
+    values that have not learned what they bring. While the selector explores, part of the gap
+    is by design (Q(lambda) values the greedy continuation); greedy episodes show the rest.
     """
     counts = np.maximum(choices.sum(axis=1), 1)
     value, got = chosen.sum(axis=1) / counts, received.sum(axis=1) / counts
