@@ -54,7 +54,8 @@ def watch(seed: int, episodes: int, variant: str,
     setting = VARIANTS['fig1'][variant]
     task = Task('fig1', variant, seed, episodes, pretrain, None)
     agent = pretrained(task, setting.agent, setting.pretrain_kicker)
-    game = HeadlessGame(game_world(setting, task), agent, setting.scenario)
+    game = HeadlessGame(game_world(setting, task), agent, setting.scenario,
+                        setting.episode_timeout)
     stalls, handed = Counter(), Counter()
     on_state = game.driver.on_state
 

@@ -68,17 +68,18 @@ def prune(directory: Path) -> int:
     """
     mine = source_fingerprint()[:SOURCE_PREFIX]
     stale = [p for p in directory.glob('*') if p.is_file() and not p.name.startswith(mine)]
-    size = 0
+    removed, size = 0, 0
     for path in stale:
         try:
-            size += path.stat().st_size
+            bytes_ = path.stat().st_size
             path.unlink()
         except FileNotFoundError:  # removed meanwhile by another run
             continue
-    if stale:
-        print(f'removed {len(stale)} pre-trained agents of other source trees from {directory} '
+        removed, size = removed + 1, size + bytes_
+    if removed:
+        print(f'removed {removed} pre-trained agents of other source trees from {directory} '
               f'({size / 1e6:.0f} MB)', file=sys.stderr)
-    return len(stale)
+    return removed
 
 
 @cache
