@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +20,7 @@ import pytest
 from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import APPROACH_FITTED
+from learner_node.skills import APPROACH_FITTED, APPROACH_SEES_KEEPER
 from learner_node.trainer import play_episode
 from sim_node.world import World
 
@@ -247,3 +248,17 @@ def test_a_checkpoint_learned_over_other_features_is_refused(tmp_path: Path) -> 
         load(HierarchicalAgent(), path)
     load(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))),
          path)
+
+
+def test_a_checkpoint_learned_over_other_feature_groups_is_refused(tmp_path: Path) -> None:
+    """The same features tiled in other groups index other tiles: refused, named."""
+    path = tmp_path / 'groups.npz'
+    sees = AgentConfig(skill_overrides=(('approachBall', APPROACH_SEES_KEEPER),))
+    save(HierarchicalAgent(sees), path)
+    regrouped = replace(APPROACH_SEES_KEEPER, groups=(tuple(d.name for d in
+                                                            APPROACH_SEES_KEEPER.dims),))
+    with pytest.raises(CheckpointError, match=r"approachBall was learned over the feature groups "
+                                              r"\[\['ball_dist', 'ball_angle', 'v'\], "):
+        load(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', regrouped),))),
+             path)
+    load(HierarchicalAgent(sees), path)

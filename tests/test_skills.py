@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import pytest
 
-from learner_node.hierarchy import HierarchicalAgent
-from learner_node.skills import SKILL_NAMES, SKILLS
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skills import (
+    APPROACH_SEES_KEEPER,
+    NO_OBSTACLE_DISTANCE,
+    SKILL_NAMES,
+    SKILLS,
+)
 from learner_node.trainer import pretrain, success_rate
 from sim_node.handcoded import SKILLS as HANDCODED
 from sim_node.scenarios import SCENARIOS
 from sim_node.world import World
+from worldmodel_node.features import Features
 
 # Measured (experiment skills, seeds 0-9, 100 greedy executions after 1000 pre-training
 # executions, 16000 for shootGoal): approachBall 0.93 (0.87-0.98; seed 0 0.97), searchBall 0.99,
@@ -37,6 +46,28 @@ def test_every_skill_is_defined_completely() -> None:
         assert all(-1.0 <= v <= 1.0 and -1.0 <= w <= 1.0 for v, w, _ in skill.actions)
         assert any(k for _, _, k in skill.actions) == (name in {'shootGoal', 'shootAway'})
         assert skill.dims and skill.max_cycles > 0
+
+
+def test_the_approach_that_sees_the_keeper_tiles_it_apart_from_the_ball() -> None:
+    """The obstacle (the nearest opponent's bearing from the ball's, its distance) has a group.
+
+    So the ball's tiles stay the same wherever the keeper stands.
+    """
+    alone = Features(ball_visible=True, ball_dist=2.0, ball_angle=0.3, v=0.4)
+    ahead = replace(alone, opp_visible=True, opp_dist=1.0, opp_angle=0.4)
+    behind = replace(alone, opp_visible=True, opp_dist=4.0, opp_angle=-3.0)
+    skill = APPROACH_SEES_KEEPER
+    assert skill.state(alone)[3:] == [math.pi, NO_OBSTACLE_DISTANCE]
+    assert skill.state(ahead)[3:] == pytest.approx([0.1, 1.0])
+    assert skill.state(behind)[3] == pytest.approx(-3.3 + 2 * math.pi)
+    agent = HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', skill),)))
+    coder = agent.skills['approachBall'].learner.coder
+    assert coder.tilings == 2 * skill.tilings
+    tiles = {name: coder.tile_list(skill.state(f))
+             for name, f in (('alone', alone), ('ahead', ahead), ('behind', behind))}
+    assert tiles['alone'][:8] == tiles['ahead'][:8] == tiles['behind'][:8]
+    assert not set(tiles['alone'][8:]) & set(tiles['ahead'][8:])
+    assert tiles['alone'][8:] == tiles['behind'][8:]  # far behind: as good as none
 
 
 @pytest.mark.slow

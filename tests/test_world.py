@@ -24,7 +24,7 @@ from sim_node.config import (
 from sim_node.drive import clamp_command, drive_velocities
 from sim_node.handcoded import HandCodedPlayer
 from sim_node.perception import in_view
-from sim_node.scenarios import SCENARIOS, reset
+from sim_node.scenarios import NEAR_KEEPER, SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.geometry import egocentric, wrap_angle
 from worldmodel_node.model import EpisodeEnd
@@ -362,7 +362,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         assert f.inside(*world.ball.position)
         assert world.done is None and model.episode == 1
         assert world.episode_timeout == SCENARIOS[name].timeout
-        if name == 'approachBall':
+        if name in {'approachBall', 'approachBallNearKeeper'}:
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
                     'shootAway'}:
@@ -388,6 +388,19 @@ def test_a_shot_under_way_starts_at_the_arrival_speeds_and_the_shot_at_rest() ->
     for _ in range(5):
         reset(world, 'shootGoal')
         assert world.learner.v == 0.0
+
+
+def test_the_near_keeper_approach_puts_the_ball_by_the_keeper_in_about_half_the_starts() -> None:
+    """Where the blind approach stalled in the game: a still ball within 0.9 m of the keeper."""
+    world, near = World(seed=0), 0
+    for _ in range(200):
+        reset(world, 'approachBallNearKeeper')
+        if world.opponents:
+            (kx, ky, _), (bx, by) = world.opponents[0].pose, world.ball.position
+            assert math.hypot(bx - kx, by - ky) <= NEAR_KEEPER
+            assert tuple(world.ball.velocity) == (0.0, 0.0)
+            near += 1
+    assert 80 <= near <= 120
 
 
 def test_episode_ends_by_timeout() -> None:

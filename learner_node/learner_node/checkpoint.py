@@ -69,7 +69,7 @@ def _metadata(agent: HierarchicalAgent) -> dict:
         'skills': {name: {'actions': r.learner.n_actions, 'size': r.learner.coder.size,
                           'tilings': r.learner.coder.tilings, 'steps': r.steps,
                           'refused': r.learner.refused_updates,
-                          'features': _features(r.skill)}
+                          'features': _features(r.skill), 'groups': _groups(r.skill)}
                    for name, r in agent.skills.items()},
         'selector': {'actions': agent.selector.n_actions, 'size': agent.selector.coder.size,
                      'tilings': agent.selector.coder.tilings,
@@ -86,6 +86,11 @@ def _metadata(agent: HierarchicalAgent) -> dict:
 def _features(skill: Skill) -> list[list]:
     """A skill's tile-coded features as JSON: [name, low, high, tiles, wrap] each."""
     return [[d.name, d.low, d.high, d.tiles, d.wrap] for d in skill.dims]
+
+
+def _groups(skill: Skill) -> list[list[str]] | None:
+    """A skill's feature groups as JSON, or None for one joint tiling."""
+    return None if skill.groups is None else [list(g) for g in skill.groups]
 
 
 def save(agent: HierarchicalAgent, path: str | Path) -> Path:
@@ -224,6 +229,11 @@ def _check_features(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
         if saved != _features(runner.skill):
             raise CheckpointError(f'{path}: {name} was learned over the features {saved!r:.200}, '
                                   f"this learner's are {_features(runner.skill)!r:.200}")
+        groups = meta['skills'][name].get('groups')
+        if groups != _groups(runner.skill):
+            raise CheckpointError(f'{path}: {name} was learned over the feature groups '
+                                  f"{groups!r:.200}, this learner's are "
+                                  f'{_groups(runner.skill)!r:.200}')
 
 
 def _check_counters(path: Path, agent: HierarchicalAgent, meta: dict) -> None:

@@ -125,8 +125,9 @@ class SkillRunner:
                  robot: RobotConfig) -> None:
         self.skill = skill
         self.robot = robot
-        self.learner = SarsaLambda(TileCoder(skill.dims, skill.tilings, skill.table_size),
-                                   len(skill.actions), params, rng)
+        coder = (TileCoder(skill.dims, skill.tilings, skill.table_size) if skill.groups is None
+                 else TileGroups(skill.dims, skill.groups, skill.tilings, skill.table_size))
+        self.learner = SarsaLambda(coder, len(skill.actions), params, rng)
         self.progress = Progress()
         self.steps = 0
         """Actions taken by this skill since the learner was made (checkpointed)."""

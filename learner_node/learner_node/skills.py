@@ -17,6 +17,7 @@ from learner_node.tilecoding import Dimension
 from sim_node.handcoded import SKILLS as HANDCODED
 from sim_node.handcoded import aim_angle
 from worldmodel_node.features import Features
+from worldmodel_node.geometry import wrap_angle
 
 SUCCESS_REWARD = 100.0
 FAILURE_REWARD = -100.0
@@ -62,10 +63,15 @@ class Skill:
     max_cycles: int
     tilings: int = 8
     table_size: int = 2**14
+    groups: tuple[tuple[str, ...], ...] | None = None
+    """Feature groups tiled each on its own, sharing the table (``TileGroups``), or None:
+    one joint tiling of all ``dims``."""
     pretrain_factor: int = 1
     """Pre-training executions in multiples of the common budget. shootGoal needs 16x: handed
     the ball under way it succeeds 31 % of the time after 4000 executions, 36 % after 8000 and
-    58-90 % after 16000 (seeds 0-2; the shot pre-trained at rest needed 4x for 83 %)."""
+    58-90 % after 16000 (seeds 0-2; the shot pre-trained at rest needed 4x for 83 %).
+    approachBall has 3x: in the goalkeeper game with both levels learning it returns +74.4
+    over the last 100 of 500 episodes against +65.9 with 1x (10 seeds, paired p < 0.001)."""
     kick_ends_choice: bool = False
     """After a kick from the fingers nothing the robot does changes the outcome: the skill
     stops choosing and the kick's step is learned from the outcome once it is decided (one
@@ -88,9 +94,27 @@ class Skill:
         return HANDCODED[self.name]
 
 
+NO_OBSTACLE_DISTANCE = 6.0
+"""``obstacle_dist`` of an opponent not seen, metres: beyond every tile, as one far away."""
+
+
+def _obstacle_bearing(f: Features) -> float:
+    """The nearest opponent's bearing from the ball's, radians in (-pi, pi].
+
+    pi when none is seen: straight behind, out of the way.
+    """
+    if not f.opp_visible:
+        return PI
+    return wrap_angle(f.opp_angle - f.ball_angle)
+
+
 def _value(f: Features, name: str) -> float:
     if name == 'aim_angle':
         return aim_angle(f)
+    if name == 'obstacle_bearing':
+        return _obstacle_bearing(f)
+    if name == 'obstacle_dist':
+        return f.opp_dist if f.opp_visible else NO_OBSTACLE_DISTANCE
     return float(getattr(f, name))
 
 
@@ -249,6 +273,12 @@ APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
 up to 4 m, speed over the 0-1 m/s approachBall commands. Quicker in its scenario, worse in the
 game. The ablation's ``approach_features_fitted`` plays it."""
 
+OBSTACLE_DIMS = (Dimension('obstacle_bearing', -PI / 2, PI / 2, 8),
+                 Dimension('obstacle_dist', 0.0, 3.0, 6))
+"""The nearest opponent as an obstacle on the way to the ball: its bearing from the ball's in
+22.5 degree tiles (beyond 90 degrees, the end tiles: beside or behind, out of the way), its
+distance in 0.5 m tiles up to 3 m (farther, or none seen: the end tile)."""
+
 SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
           v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
@@ -256,7 +286,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           applicable=_approach_applies,
           success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
           failure=_approach_failed,
-          scenario='approachBall', max_cycles=150),
+          scenario='approachBall', max_cycles=150, pretrain_factor=3),
     Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                          Dimension('theta', -PI, PI, 8, wrap=True)),
           v_levels=(0.0, 0.5, 1.0), omega_levels=(-1.0, -0.5, 0.0, 0.5, 1.0), kick=False,
@@ -305,6 +335,23 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 SKILL_NAMES = tuple(SKILLS)
 APPROACH_FITTED = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_FITTED)
 """approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
+APPROACH_SEES_KEEPER = replace(
+    SKILLS['approachBall'], dims=(*APPROACH_DIMS, *OBSTACLE_DIMS),
+    groups=(('ball_dist', 'ball_angle', 'v'), ('ball_dist', 'obstacle_bearing', 'obstacle_dist')),
+    table_size=2**15, scenario='approachBallNearKeeper')
+"""Tried, not adopted (README, "approachBall's pre-training budget"): approachBall that sees the
+goalkeeper, the nearest opponent's bearing from the ball's and its distance (``OBSTACLE_DIMS``)
+tiled with the ball's distance in a group of its own beside the ball's group, pre-trained with
+the keeper near the ball in half the executions (blind, 127 of its 144 stalls of a game, seed 0,
+were within 0.9 m of the keeper). Its two groups learn at half the step size each: after 3000
+executions seeds 0-1 succeed 90-94 % in the open, the blind approach 99 %. In the game it is
+level with the blind approach pre-trained alike. The ablation's ``approach_sees_keeper``."""
+APPROACH_BLIND_NEAR_KEEPER = replace(SKILLS['approachBall'], scenario='approachBallNearKeeper')
+"""The blind approach pre-trained in ``APPROACH_SEES_KEEPER``'s scenario (the ablation's
+``approach_blind_near_keeper``: what the features alone buy, against it)."""
+APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
+"""approachBall pre-trained with the common budget, as before it had 3x (the ablation's
+``approach_pretraining_1x``)."""
 APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state

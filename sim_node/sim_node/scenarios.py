@@ -129,6 +129,38 @@ def approach_ball(world: World) -> None:
     raise RuntimeError('approachBall: no placement with the ball in view')
 
 
+NEAR_KEEPER = 0.9
+"""Farthest a ball is placed from the goalkeeper's centre in ``approach_ball_near_keeper``, m:
+in the goalkeeper game 127 of the blind approach's 144 stalls (seed 0) were this close."""
+NEAR_KEEPER_SHARE = 0.5
+"""Share of ``approach_ball_near_keeper``'s executions with the keeper near the ball."""
+
+
+def approach_ball_near_keeper(world: World) -> None:
+    """``approach_ball``, or in half the executions a still ball near a static goalkeeper.
+
+    There the ball lies just clear of the keeper to ``NEAR_KEEPER`` from its centre, the
+    learner anywhere with it in view: the situations where the game's approach stalls.
+    """
+    if world.rng.random() >= NEAR_KEEPER_SHARE:
+        approach_ball(world)
+        return
+    keeper = kx, ky, kr = _place_goalkeeper(world)
+    f, s, margin = world.config.field, world.config.sensor, world.config.ball.radius + 0.05
+    for _ in range(_MAX_TRIES):
+        dist = _uniform(world, kr + margin, NEAR_KEEPER)
+        direction = _uniform(world, -math.pi, math.pi)
+        bx, by = kx + dist * math.cos(direction), ky + dist * math.sin(direction)
+        if abs(bx) > f.half_length - margin or abs(by) > f.half_width - margin:
+            continue
+        x, y, theta = _free_pose(world, (-4.5, 4.5), [keeper, (bx, by, 0.1)])
+        if in_view(x, y, theta, bx, by, s.ball_fov * 0.9, s.ball_range):
+            world.place_robot(world.learner, x, y, theta, _uniform(world, *ARRIVAL_SPEED))
+            world.place_ball(bx, by)
+            return
+    raise RuntimeError('approachBallNearKeeper: no placement with the ball in view')
+
+
 def search_ball(world: World) -> None:
     """A still ball out of the camera's view."""
     s = world.config.sensor
@@ -279,6 +311,8 @@ def handcoded_game(world: World) -> None:
 
 SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('approachBall', 'approach a still ball in view', 20.0, approach_ball),
+    Scenario('approachBallNearKeeper', 'approach a ball in view, in half the executions one '
+             'near a static goalkeeper', 20.0, approach_ball_near_keeper),
     Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
     Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
     Scenario('turnBallUnderWay', 'turn with the ball towards the goal, handed it under way',

@@ -20,8 +20,11 @@ from learner_node.hierarchy import (
 )
 from learner_node.skills import (
     APPROACH_ANY_SPEED,
+    APPROACH_BLIND_NEAR_KEEPER,
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
+    APPROACH_ONE_BUDGET,
+    APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
     DRIBBLE_TO_RANGE,
     SHOOT_AT_REST,
@@ -38,8 +41,8 @@ from worldmodel_node.model import EpisodeEnd
 GAME_SEED_OFFSET = 1000
 """The game world of seed k is seeded k + 1000, apart from the pre-training world k."""
 PRETRAIN_EXECUTIONS = 1000
-"""Pre-training executions per skill (times its ``pretrain_factor``: 16,000 for shootGoal) of
-an experiment's learners by default, and of ``make demo``'s."""
+"""Pre-training executions per skill (times its ``pretrain_factor``: 16,000 for shootGoal, 3,000
+for approachBall) of an experiment's learners by default, and of ``make demo``'s."""
 
 
 @dataclass(frozen=True)
@@ -234,11 +237,17 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_WHILE_STALLED),))),
         'shoot_at_rest': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('shootGoal', SHOOT_AT_REST),))),
+        'approach_pretraining_1x': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_ONE_BUDGET),))),
         'approach_drives_on_too_fast': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_DRIVES_ON),))),
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
+        'approach_sees_keeper': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_SEES_KEEPER),))),
+        'approach_blind_near_keeper': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_BLIND_NEAR_KEEPER),))),
         'turn_drives_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('turnBall', TURN_DRIVES_ON),))),
         'approach_any_speed_turn_drives_on': Setting('goalkeeper', AgentConfig(
