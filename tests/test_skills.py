@@ -21,9 +21,10 @@ from sim_node.world import World
 from worldmodel_node.features import Features
 
 # Measured (experiment skills, seeds 0-9, 100 greedy executions after 1000 pre-training
-# executions, 16000 for shootGoal): approachBall 0.93 (0.87-0.98; seed 0 0.97), searchBall 0.99,
-# turnBall 0.97, dribbleBall 0.95, shootGoal 0.79 handed the ball under way (0.64-0.89; seed 0
-# 0.77), shootAway 0.50 (0.42-0.59; seed 0 0.42), freeFromStall 1.00.
+# executions, 16000 for shootGoal, 3000 for approachBall): approachBall 0.99 (0.97-1.00),
+# searchBall 0.98, turnBall 0.94 (0.69-1.00), dribbleBall 0.98, shootGoal 0.74 handed the ball
+# under way (0.29-0.91; seed 0 0.87), shootAway 0.48 (0.36-0.58; seed 0 0.36), freeFromStall
+# 1.00. This test's seed 0, judged in world 1000: shootGoal 0.84, shootAway 0.47 (0.44 untrained).
 THRESHOLDS = {'approachBall': 0.9, 'searchBall': 0.9, 'turnBall': 0.9, 'dribbleBall': 0.85,
               'shootGoal': 0.6, 'shootAway': 0.4, 'freeFromStall': 0.9}
 """dribbleBall's is lower since its goal is a shot position (aimed, not only in range)."""

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from conftest import ROS2
 
+from learner_node.skills import SKILLS
 from learner_node.trainer import CSV_FIELDS
 
 
@@ -19,14 +20,16 @@ def train(*args: str) -> subprocess.CompletedProcess:
 
 def test_pretrain_then_play_with_the_checkpoint(tmp_path: Path) -> None:
     checkpoint = tmp_path / 'learner.npz'
-    pre = train('--skill', 'approachBall', '--episodes', '60', '--checkpoint', str(checkpoint),
+    pre = train('--skill', 'approachBall', '--episodes', '20', '--checkpoint', str(checkpoint),
                 '--collisions')
     assert pre.returncode == 0, pre.stderr
     assert checkpoint.is_file()
-    # 60 executions, fewer than the window of 100: the rate says over how many it is.
+    # 20 times approachBall's pretrain_factor (3) executions, fewer than the window of 100: the
+    # rate says over how many it is.
+    executions = 20 * SKILLS['approachBall'].pretrain_factor
     rate = re.search(r'approachBall: success [\d.]+ % of the last (\d+) judged executions'
                      r'(?:, (\d+) more cut by the time limit)?\n', pre.stdout)
-    assert rate and int(rate[1]) + int(rate[2] or 0) == 60, pre.stdout
+    assert rate and int(rate[1]) + int(rate[2] or 0) == executions == 60, pre.stdout
     assert re.search(r'approachBall: [\d,]+ tiles seen in a table of 16,384, hash collision '
                      r'rate [\d.]+ %', pre.stdout)
     game = train('--scenario', 'goalkeeper', '--episodes', '4', '--seed', '2',
