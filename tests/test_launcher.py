@@ -183,6 +183,31 @@ def _running_launcher(spawn: Callable[..., Child]) -> tuple[Child, dict[str, int
 
 @pytest.mark.ros
 @pytest.mark.timeout(120)
+@pytest.mark.timeout(60)
+def test_ctrl_c_stops_a_child_of_a_process_that_ignores_it() -> None:
+    """A launcher started as a background job (SIGINT ignored) still stops its children with it.
+
+    An ignored signal is inherited through exec, so without the reset the child sleeps on and
+    ``stop`` falls through to SIGTERM.
+    """
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        child = Child('sleeper', [sys.executable, '-c',
+                                  'import signal, time\n'
+                                  'print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN, '
+                                  'flush=True)\n'
+                                  'time.sleep(60)'], out=None)
+    finally:
+        signal.signal(signal.SIGINT, before)
+    try:
+        assert wait_until(lambda: bool(child.lines), 30.0)
+        assert child.lines == ['False']
+        child.signal(signal.SIGINT)
+        assert child.process.wait(20.0) == -signal.SIGINT
+    finally:
+        child.stop()
+
+
 def test_a_dying_child_stops_the_graph_and_is_named(spawn: Callable[..., Child]) -> None:
     launcher, children = _running_launcher(spawn)
     assert set(children) == {'learner_node', 'worldmodel_node', 'field_view', 'sim_node'}

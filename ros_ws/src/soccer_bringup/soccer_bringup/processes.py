@@ -1,8 +1,9 @@
 """Child processes of a launcher, demo or test, always stopped in the end.
 
-Each starts in its own process group, its output copied with its name as a prefix, and is
-stopped with SIGINT, then SIGTERM, then SIGKILL. On Linux each child also gets SIGTERM when the
-process that started it dies (even by SIGKILL), so no child outlives its launcher.
+Each starts in its own process group with SIGINT's default action, its output copied with its
+name as a prefix, and is stopped with SIGINT, then SIGTERM, then SIGKILL. On Linux each child
+also gets SIGTERM when the process that started it dies (even by SIGKILL), so no child outlives
+its launcher.
 """
 
 from __future__ import annotations
@@ -19,12 +20,23 @@ from typing import TextIO
 
 _COLOURS = ('36', '33', '35', '32', '34', '31')
 _PR_SET_PDEATHSIG = 1
-_PRCTL = ctypes.CDLL(None).prctl if sys.platform.startswith('linux') else None
+_LIBC = ctypes.CDLL(None)
+_PRCTL = _LIBC.prctl if sys.platform.startswith('linux') else None
+_SIGNAL = _LIBC.signal
+_SIGNAL.argtypes, _SIGNAL.restype = (ctypes.c_int, ctypes.c_void_p), ctypes.c_void_p
 """Resolved here, in the parent, so that the forked child only calls into C before exec."""
+_SIG_DFL = 0
 
 
-def _terminate_with_parent() -> None:
-    """In the child before exec: ask Linux for SIGTERM when the parent dies (else nothing)."""
+def _prepare_child() -> None:
+    """In the child before exec: SIGINT's default action, and SIGTERM when the parent dies.
+
+    A process started with SIGINT ignored (a background job of a non-interactive shell, as
+    ``cmd &`` in a script or CI) passes that on through exec, and a Python child then never
+    sees Ctrl-C: its ``stop`` would wait out SIGINT's grace for nothing. A shell gives a
+    foreground job the default action; so does this. The parent-death signal is Linux's.
+    """
+    _SIGNAL(int(signal.SIGINT), _SIG_DFL)
     if _PRCTL is not None:
         _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
@@ -47,7 +59,7 @@ class Child:
         self.process = subprocess.Popen(
             self.cmd, env=env, cwd=cwd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT, text=True, bufsize=1, start_new_session=True,
-            preexec_fn=_terminate_with_parent)  # noqa: PLW1509 - one C call, no locks
+            preexec_fn=_prepare_child)  # noqa: PLW1509 - two C calls, no locks
         self._reader = threading.Thread(target=self._copy_output, daemon=True)
         self._reader.start()
 
