@@ -352,6 +352,9 @@ APPROACH_BLIND_NEAR_KEEPER = replace(SKILLS['approachBall'], scenario='approachB
 APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
 """approachBall pre-trained with the common budget, as before it had 3x (the ablation's
 ``approach_pretraining_1x``)."""
+APPROACH_FIVE_BUDGETS = replace(SKILLS['approachBall'], pretrain_factor=5)
+"""approachBall pre-trained 5x, past the adopted 3x (the ablation's ``approach_pretraining_5x``:
+whether a larger budget buys more)."""
 APPROACH_WHILE_STALLED = replace(
     SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
 """approachBall applying while stalled, as before it stopped applying in its own failure state

@@ -23,6 +23,7 @@ from learner_node.skills import (
     APPROACH_BLIND_NEAR_KEEPER,
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
+    APPROACH_FIVE_BUDGETS,
     APPROACH_ONE_BUDGET,
     APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
@@ -239,6 +240,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('shootGoal', SHOOT_AT_REST),))),
         'approach_pretraining_1x': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_ONE_BUDGET),))),
+        'approach_pretraining_5x': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_FIVE_BUDGETS),))),
         'approach_drives_on_too_fast': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_DRIVES_ON),))),
         # not a change taken back but one tried and not adopted (README)
