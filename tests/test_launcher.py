@@ -181,8 +181,6 @@ def _running_launcher(spawn: Callable[..., Child]) -> tuple[Child, dict[str, int
     return launcher, _children(launcher.process.pid)
 
 
-@pytest.mark.ros
-@pytest.mark.timeout(120)
 @pytest.mark.timeout(60)
 def test_ctrl_c_stops_a_child_of_a_process_that_ignores_it() -> None:
     """A launcher started as a background job (SIGINT ignored) still stops its children with it.
@@ -208,6 +206,8 @@ def test_ctrl_c_stops_a_child_of_a_process_that_ignores_it() -> None:
         child.stop()
 
 
+@pytest.mark.ros
+@pytest.mark.timeout(120)
 def test_a_dying_child_stops_the_graph_and_is_named(spawn: Callable[..., Child]) -> None:
     launcher, children = _running_launcher(spawn)
     assert set(children) == {'learner_node', 'worldmodel_node', 'field_view', 'sim_node'}
