@@ -225,15 +225,12 @@ def _check_config(path: Path, config: object) -> None:
 def _check_features(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
     """Refuse weights learned over other features than the agent's skills have."""
     for name, runner in agent.skills.items():
-        saved = meta['skills'][name].get('features')
-        if saved != _features(runner.skill):
-            raise CheckpointError(f'{path}: {name} was learned over the features {saved!r:.200}, '
-                                  f"this learner's are {_features(runner.skill)!r:.200}")
-        groups = meta['skills'][name].get('groups')
-        if groups != _groups(runner.skill):
-            raise CheckpointError(f'{path}: {name} was learned over the feature groups '
-                                  f"{groups!r:.200}, this learner's are "
-                                  f'{_groups(runner.skill)!r:.200}')
+        for key, what, mine in (('features', 'features', _features(runner.skill)),
+                                ('groups', 'feature groups', _groups(runner.skill))):
+            saved = meta['skills'][name].get(key)
+            if saved != mine:
+                raise CheckpointError(f'{path}: {name} was learned over the {what} '
+                                      f"{saved!r:.200}, this learner's are {mine!r:.200}")
 
 
 def _check_counters(path: Path, agent: HierarchicalAgent, meta: dict) -> None:

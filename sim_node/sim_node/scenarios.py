@@ -110,18 +110,30 @@ ROLLING_BALL = 1.0
 that still roll (after a kick, a bounce, a lost dribble)."""
 
 
+def _learner_seeing(world: World, bx: float, by: float,
+                    keep_clear: list[tuple[float, float, float]]) -> bool:
+    """Place the learner anywhere clear of ``keep_clear`` with (bx, by) well in view, driving.
+
+    At a hand-over speed (``ARRIVAL_SPEED``); False, nothing placed, when the pose drawn does
+    not see the spot.
+    """
+    s = world.config.sensor
+    x, y, theta = _free_pose(world, (-4.5, 4.5), keep_clear)
+    if not in_view(x, y, theta, bx, by, s.ball_fov * 0.9, s.ball_range):
+        return False
+    world.place_robot(world.learner, x, y, theta, _uniform(world, *ARRIVAL_SPEED))
+    return True
+
+
 def approach_ball(world: World) -> None:
     """A ball in view, from just clear of the fingers to the camera's range.
 
     As the game hands it over: the ball may still roll (up to ``ROLLING_BALL``) and the
     learner may still be driving (``ARRIVAL_SPEED``).
     """
-    s = world.config.sensor
     for _ in range(_MAX_TRIES):
         bx, by = _ball_spot(world, (-4.5, 4.5))
-        x, y, theta = _free_pose(world, (-4.5, 4.5), [(bx, by, 0.1)])
-        if in_view(x, y, theta, bx, by, s.ball_fov * 0.9, s.ball_range):
-            world.place_robot(world.learner, x, y, theta, _uniform(world, *ARRIVAL_SPEED))
+        if _learner_seeing(world, bx, by, [(bx, by, 0.1)]):
             speed, direction = _uniform(world, 0.0, ROLLING_BALL), _uniform(world, -math.pi,
                                                                               math.pi)
             world.place_ball(bx, by, speed * math.cos(direction), speed * math.sin(direction))
@@ -146,16 +158,14 @@ def approach_ball_near_keeper(world: World) -> None:
         approach_ball(world)
         return
     keeper = kx, ky, kr = _place_goalkeeper(world)
-    f, s, margin = world.config.field, world.config.sensor, world.config.ball.radius + 0.05
+    f, margin = world.config.field, world.config.ball.radius + 0.05
     for _ in range(_MAX_TRIES):
         dist = _uniform(world, kr + margin, NEAR_KEEPER)
         direction = _uniform(world, -math.pi, math.pi)
         bx, by = kx + dist * math.cos(direction), ky + dist * math.sin(direction)
         if abs(bx) > f.half_length - margin or abs(by) > f.half_width - margin:
             continue
-        x, y, theta = _free_pose(world, (-4.5, 4.5), [keeper, (bx, by, 0.1)])
-        if in_view(x, y, theta, bx, by, s.ball_fov * 0.9, s.ball_range):
-            world.place_robot(world.learner, x, y, theta, _uniform(world, *ARRIVAL_SPEED))
+        if _learner_seeing(world, bx, by, [keeper, (bx, by, 0.1)]):
             world.place_ball(bx, by)
             return
     raise RuntimeError('approachBallNearKeeper: no placement with the ball in view')

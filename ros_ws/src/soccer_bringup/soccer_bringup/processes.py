@@ -25,7 +25,6 @@ _PRCTL = _LIBC.prctl if sys.platform.startswith('linux') else None
 _SIGNAL = _LIBC.signal
 _SIGNAL.argtypes, _SIGNAL.restype = (ctypes.c_int, ctypes.c_void_p), ctypes.c_void_p
 """Resolved here, in the parent, so that the forked child only calls into C before exec."""
-_SIG_DFL = 0
 
 
 def _prepare_child() -> None:
@@ -36,7 +35,7 @@ def _prepare_child() -> None:
     sees Ctrl-C: its ``stop`` would wait out SIGINT's grace for nothing. A shell gives a
     foreground job the default action; so does this. The parent-death signal is Linux's.
     """
-    _SIGNAL(int(signal.SIGINT), _SIG_DFL)
+    _SIGNAL(int(signal.SIGINT), int(signal.SIG_DFL))
     if _PRCTL is not None:
         _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
 
