@@ -97,7 +97,9 @@ def test_a_rebooted_robot_is_heard_within_a_second_and_the_learner_carries_on(
     assert watcher.spin_until(lambda: states and not states[-1][1].valid, 5.0)
     count, heard = len(states), len(models)
     spawn('robot_emulator_again', *emulator_cmd)
-    assert watcher.spin_until(lambda: any(m.valid for _, m in states[count:]), 30.0), (
+    # The world state and the world model it was made of come on two topics, in either order.
+    assert watcher.spin_until(
+        lambda: len(models) > heard and any(m.valid for _, m in states[count:]), 30.0), (
         procs['worldmodel'].output()[-2000:])
     first_model_at = models[heard][0]
     first_at, first = next((t, m) for t, m in states[count:] if m.valid)
