@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from learner_node.decomposition import handcoded_choice_returns
+from learner_node import trainer
+from learner_node.decomposition import handcoded_choice_returns, scenario_stats
 from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
@@ -39,7 +40,7 @@ from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
 from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig, HierarchicalAgent
-from learner_node.skills import SKILL_NAMES
+from learner_node.skills import APPROACH_LOOSE_STARTS, SKILL_NAMES
 from learner_node.stats import (
     band,
     greater_paired,
@@ -150,6 +151,24 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
     assert all(set(m) == {'per_episode', 'success_rate', 'cycles_to_success',
                           'cycles_per_episode', 'stalled_failures', 'timeouts'}
                for skills in executions.values() for m in skills.values())
+
+
+def test_approach_is_measured_where_its_target_was_set_whatever_it_pre_trains_in(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The skills experiment's yardstick stays: approachBall timed from balls in view anywhere.
+
+    Also for the approach tried with loose balls in its pre-training scenario.
+    """
+    started = []
+    reset = trainer.reset
+    monkeypatch.setattr(trainer, 'reset', lambda world, name, reason: (
+        started.append(name), reset(world, name, reason))[1])
+    agent = HierarchicalAgent(AgentConfig(skill_overrides=(
+        ('approachBall', APPROACH_LOOSE_STARTS),)), seed=0)
+    stats = scenario_stats(World(seed=0), agent, 'approachBall', 4)
+    assert started == ['approachBall'] * 4 and stats.executions == 4
+    trainer.run_skill(World(seed=0), agent, 'approachBall')
+    assert started[-1] == 'approachBallLoose'
 
 
 def test_the_game_under_the_handcoded_choice_tells_how_each_skills_executions_went() -> None:

@@ -24,7 +24,16 @@ from sim_node.config import (
 from sim_node.drive import clamp_command, drive_velocities
 from sim_node.handcoded import HandCodedPlayer
 from sim_node.perception import in_view
-from sim_node.scenarios import NEAR_KEEPER, SCENARIOS, reset
+from sim_node.scenarios import (
+    LOOSE_BEARING,
+    LOOSE_DISTANCE,
+    LOOSE_DRIVE,
+    LOOSE_ROLL,
+    NEAR_KEEPER,
+    SCENARIOS,
+    approach_loose_ball,
+    reset,
+)
 from sim_node.world import World
 from worldmodel_node.geometry import egocentric, wrap_angle
 from worldmodel_node.model import EpisodeEnd
@@ -362,7 +371,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         assert f.inside(*world.ball.position)
         assert world.done is None and model.episode == 1
         assert world.episode_timeout == SCENARIOS[name].timeout
-        if name in {'approachBall', 'approachBallNearKeeper'}:
+        if name in {'approachBall', 'approachBallNearKeeper', 'approachBallLoose'}:
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
                     'shootAway'}:
@@ -401,6 +410,35 @@ def test_the_near_keeper_approach_puts_the_ball_by_the_keeper_in_about_half_the_
             assert tuple(world.ball.velocity) == (0.0, 0.0)
             near += 1
     assert 80 <= near <= 120
+
+
+def test_a_loose_ball_rolls_on_just_ahead_of_the_fingers_of_a_slowing_robot() -> None:
+    """Where approachBall mostly starts in the game: the ball just out of the fingers."""
+    world = World(seed=0)
+    for _ in range(100):
+        world.clear_opponents()
+        approach_loose_ball(world)
+        model = world.start_episode()
+        (x, y, theta), (bx, by) = world.learner.pose, world.ball.position
+        vx, vy = world.ball.velocity
+        assert LOOSE_DISTANCE[0] <= math.hypot(bx - x, by - y) <= LOOSE_DISTANCE[1]
+        assert abs(wrap_angle(math.atan2(by - y, bx - x) - theta)) <= LOOSE_BEARING
+        assert LOOSE_ROLL[0] <= math.hypot(vx, vy) <= LOOSE_ROLL[1]
+        assert abs(wrap_angle(math.atan2(vy, vx) - theta)) <= LOOSE_BEARING
+        assert LOOSE_DRIVE[0] <= world.learner.v <= LOOSE_DRIVE[1]
+        assert model.ball_visible and not model.ball_in_fingers
+
+
+def test_the_loose_approach_starts_with_a_loose_ball_in_about_half_its_executions() -> None:
+    world, loose = World(seed=0), 0
+    for _ in range(200):
+        reset(world, 'approachBallLoose')
+        (x, y, theta), (bx, by) = world.learner.pose, world.ball.position
+        vx, vy = world.ball.velocity
+        loose += (math.hypot(bx - x, by - y) <= LOOSE_DISTANCE[1]
+                  and LOOSE_ROLL[0] <= math.hypot(vx, vy) <= LOOSE_ROLL[1]
+                  and abs(wrap_angle(math.atan2(vy, vx) - theta)) <= LOOSE_BEARING)
+    assert 80 <= loose <= 120
 
 
 def test_episode_ends_by_timeout() -> None:

@@ -56,10 +56,21 @@ class ScenarioStats:
     """Executions judged."""
 
 
+MEASURED_IN = {'approachBall': 'approachBall'}
+"""Skills measured in a fixed scenario, whatever scenario their definition pre-trains in:
+approachBall from balls in view anywhere, where its cycles target was set, so that a design
+pre-trained elsewhere (``APPROACH_LOOSE_STARTS``: half its starts a loose ball at the fingers,
+which are quick) is timed on the same yardstick."""
+
+
 def scenario_stats(world: World, agent: HierarchicalAgent, name: str, executions: int,
                    handcoded: bool = False) -> ScenarioStats:
-    """``executions`` runs of a skill in its scenario, learned (greedy, no learning) or not."""
-    runs = [execute_skill(world, agent, name, handcoded) for _ in range(executions)]
+    """``executions`` runs of a skill in its scenario, learned (greedy, no learning) or not.
+
+    The scenario is the skill's own unless ``MEASURED_IN`` names another.
+    """
+    scenario = MEASURED_IN.get(name)
+    runs = [execute_skill(world, agent, name, handcoded, scenario) for _ in range(executions)]
     judged = [r for r in runs if r.outcome != 'cut']
     won = [r for r in judged if r.outcome == 'success']
     return ScenarioStats(

@@ -349,6 +349,16 @@ level with the blind approach pre-trained alike. The ablation's ``approach_sees_
 APPROACH_BLIND_NEAR_KEEPER = replace(SKILLS['approachBall'], scenario='approachBallNearKeeper')
 """The blind approach pre-trained in ``APPROACH_SEES_KEEPER``'s scenario (the ablation's
 ``approach_blind_near_keeper``: what the features alone buy, against it)."""
+APPROACH_LOOSE_STARTS = replace(SKILLS['approachBall'], scenario='approachBallLoose')
+"""Tried, not adopted (README, "approachBall pre-trained on loose balls"; the ablation's
+``approach_loose_starts``): half the pre-training executions start with a loose ball at the
+fingers, where 2 of 3 of approachBall's game executions start and where it took 4.6 cycles to
+the hand-coded approach's 1.2. In fig1's game (10 seeds, last 100 episodes) +69.4 against +74.4
+(paired p = 0.013); under the hand-coded choice alone -85.9 against -78.6."""
+APPROACH_LOOSE_STARTS_6X = replace(APPROACH_LOOSE_STARTS, pretrain_factor=6)
+"""``APPROACH_LOOSE_STARTS`` pre-trained 6x, so that the starts from afar keep the adopted 3x
+budget and the loose ones come on top (the ablation's ``approach_loose_starts_6x``): +71.6
+against +74.4 (p = 0.15)."""
 APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
 """approachBall pre-trained with the common budget, as before it had 3x (the ablation's
 ``approach_pretraining_1x``)."""

@@ -126,18 +126,19 @@ class Execution:
 
 
 def execute_skill(world: World, agent: HierarchicalAgent, name: str,
-                  handcoded: bool = False) -> Execution:
+                  handcoded: bool = False, scenario: str | None = None) -> Execution:
     """One execution of a skill in its scenario, seen through the game's world-model processing.
 
     The skill perceives what it would in the game: ``WorldModelProcessor`` features, with a
     briefly unseen ball remembered. With ``handcoded`` the hand-coded skill acts and the
-    learned skill's conditions judge it (no learning).
+    learned skill's conditions judge it (no learning). ``scenario``: another scenario to start
+    from than the skill's own.
     """
     runner = agent.skills[name]
     skill = runner.skill
     processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
 
-    features = perceive(processor, reset(world, skill.scenario,
+    features = perceive(processor, reset(world, scenario or skill.scenario,
                                          world.done or EpisodeEnd.NONE)).features
     if not skill.applicable(features):
         return Execution('cut')

@@ -141,6 +141,52 @@ def approach_ball(world: World) -> None:
     raise RuntimeError('approachBall: no placement with the ball in view')
 
 
+LOOSE_SHARE = 0.5
+"""Share of ``approach_ball_or_loose``'s executions that start with a loose ball at the fingers."""
+LOOSE_DISTANCE = (0.40, 0.55)
+"""Centre-to-centre distance (m) of a ball that just left the fingers: held it is 0.335 m away,
+in the fingers up to 0.39. In the goalkeeper game (hand-coded choice, seed 0) 2 of 3 of
+approachBall's executions start so: the 5-95 % of what they see are 0.34-0.47 m."""
+LOOSE_BEARING = math.radians(15.0)
+"""Largest bearing of a loose ball (the game's 5-95 %: -14 to +10 degrees)."""
+LOOSE_ROLL = (0.1, 0.4)
+"""Speeds (m/s) of a loose ball rolling on ahead (the game's 5-95 %: 0.2-0.4 m/s, away from the
+robot: a turn or a clearance that lost it)."""
+LOOSE_DRIVE = (0.0, 0.3)
+"""Speeds (m/s) of a robot that just lost the ball (the game's 5-95 %: 0-0.26)."""
+
+
+def approach_loose_ball(world: World) -> None:
+    """A ball that just left the fingers, rolling on ahead of a robot that is slowing down.
+
+    Where approachBall mostly starts in the game (after a turn or a clearance lost the ball),
+    and where an approach that only learned from afar crept where the hand-coded one takes one
+    cycle.
+    """
+    f, margin = world.config.field, world.config.ball.radius + 0.05
+    for _ in range(_MAX_TRIES):
+        x, y, theta = _free_pose(world, (-4.5, 4.5), [])
+        dist = _uniform(world, *LOOSE_DISTANCE)
+        bearing = theta + _uniform(world, -LOOSE_BEARING, LOOSE_BEARING)
+        bx, by = x + dist * math.cos(bearing), y + dist * math.sin(bearing)
+        if abs(bx) > f.half_length - margin or abs(by) > f.half_width - margin:
+            continue
+        world.place_robot(world.learner, x, y, theta, _uniform(world, *LOOSE_DRIVE))
+        speed = _uniform(world, *LOOSE_ROLL)
+        heading = theta + _uniform(world, -LOOSE_BEARING, LOOSE_BEARING)
+        world.place_ball(bx, by, speed * math.cos(heading), speed * math.sin(heading))
+        return
+    raise RuntimeError('approachBallLoose: no placement with the ball inside the field')
+
+
+def approach_ball_or_loose(world: World) -> None:
+    """``approach_ball``, or in ``LOOSE_SHARE`` of the executions ``approach_loose_ball``."""
+    if world.rng.random() < LOOSE_SHARE:
+        approach_loose_ball(world)
+    else:
+        approach_ball(world)
+
+
 NEAR_KEEPER = 0.9
 """Farthest a ball is placed from the goalkeeper's centre in ``approach_ball_near_keeper``, m:
 in the goalkeeper game 127 of the blind approach's 144 stalls (seed 0) were this close."""
@@ -323,6 +369,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('approachBall', 'approach a still ball in view', 20.0, approach_ball),
     Scenario('approachBallNearKeeper', 'approach a ball in view, in half the executions one '
              'near a static goalkeeper', 20.0, approach_ball_near_keeper),
+    Scenario('approachBallLoose', 'approach a ball in view, in half the executions one that '
+             'just left the fingers', 20.0, approach_ball_or_loose),
     Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
     Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
     Scenario('turnBallUnderWay', 'turn with the ball towards the goal, handed it under way',

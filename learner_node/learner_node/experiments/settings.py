@@ -24,6 +24,8 @@ from learner_node.skills import (
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     APPROACH_FIVE_BUDGETS,
+    APPROACH_LOOSE_STARTS,
+    APPROACH_LOOSE_STARTS_6X,
     APPROACH_ONE_BUDGET,
     APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
@@ -247,6 +249,10 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
+        'approach_loose_starts': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_LOOSE_STARTS),))),
+        'approach_loose_starts_6x': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_LOOSE_STARTS_6X),))),
         'approach_sees_keeper': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_SEES_KEEPER),))),
         'approach_blind_near_keeper': Setting('goalkeeper', AgentConfig(
