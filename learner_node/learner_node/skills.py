@@ -359,6 +359,13 @@ APPROACH_LOOSE_STARTS_6X = replace(APPROACH_LOOSE_STARTS, pretrain_factor=6)
 """``APPROACH_LOOSE_STARTS`` pre-trained 6x, so that the starts from afar keep the adopted 3x
 budget and the loose ones come on top (the ablation's ``approach_loose_starts_6x``): +71.6
 against +74.4 (p = 0.15)."""
+APPROACH_BEARING_FINE = replace(SKILLS['approachBall'], dims=(
+    APPROACH_DIMS[0], Dimension('ball_angle', -PI / 4, PI / 4, 12), APPROACH_DIMS[2]))
+"""Tried, not adopted (README, "approachBall's bearing in 7.5 degree tiles"; the ablation's
+``approach_bearing_fine``): the ball's bearing in 7.5 degree tiles within +-45 degrees, where
+the approach steers (beyond, the end tiles: turn hard), instead of 15 degree tiles within +-90.
+From afar the learned approach zigzags at about +-5 degrees, inside one of those tiles. In
+fig1's game (10 seeds, last 100 episodes) +72.4 against +74.4 (p = 0.13 the other way)."""
 APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
 """approachBall pre-trained with the common budget, as before it had 3x (the ablation's
 ``approach_pretraining_1x``)."""

@@ -20,6 +20,7 @@ from learner_node.hierarchy import (
 )
 from learner_node.skills import (
     APPROACH_ANY_SPEED,
+    APPROACH_BEARING_FINE,
     APPROACH_BLIND_NEAR_KEEPER,
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
@@ -249,6 +250,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         # not a change taken back but one tried and not adopted (README)
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
+        'approach_bearing_fine': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_BEARING_FINE),))),
         'approach_loose_starts': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_LOOSE_STARTS),))),
         'approach_loose_starts_6x': Setting('goalkeeper', AgentConfig(
