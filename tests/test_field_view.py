@@ -175,13 +175,28 @@ def spin(node: FieldViewNode, listener: ViewListener, condition: Callable[[], bo
         executor.shutdown()
 
 
+STREAMS = {WORLD_MODEL, FIELD_MARKERS, ODOM, TF.lstrip('/')}
+"""The topics between the view and ``ViewListener``: the world model in, what is drawn out."""
+
+
+def matched(node: FieldViewNode, listener: ViewListener) -> bool:
+    """Both ends of every stream between the view and the listener matched to each other.
+
+    The graph can list an endpoint before the DDS writer and reader have matched (CI under
+    load once lost the first drawing so), and a volatile stream reaches only matched readers.
+    """
+    def streams(endpoints: Iterator) -> list:
+        return [e for e in endpoints if e.topic_name.lstrip('/') in STREAMS]
+    nodes = (node, listener.node)
+    return (all(w.get_subscription_count() > 0
+                for w in streams(p for n in nodes for p in n.publishers))
+            and all(r.get_publisher_count() > 0
+                    for r in streams(s for n in nodes for s in n.subscriptions)))
+
+
 def send(node: FieldViewNode, listener: ViewListener, m: Model) -> MarkerArray:
     """Publish one world model and return the MarkerArray drawn from it (by its stamp)."""
-    # both directions matched, so neither the world model nor its drawing goes unheard
-    assert spin(node, listener, lambda: listener.world_models.get_subscription_count() > 0
-                and node.count_publishers(WORLD_MODEL) > 0
-                and node.count_subscribers(FIELD_MARKERS) > 0
-                and listener.node.count_publishers(FIELD_MARKERS) > 0)
+    assert spin(node, listener, lambda: matched(node, listener))
     listener.world_models.publish(world_model_to_msg(m))
 
     def drawn() -> list[MarkerArray]:
