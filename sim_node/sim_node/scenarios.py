@@ -52,8 +52,19 @@ def _free_pose(world: World, x_range: tuple[float, float],
     raise RuntimeError(f'no free pose in x {x_range} after {_MAX_TRIES} tries')
 
 
+def _ball_margin(world: World) -> float:
+    """How far a placed ball's centre keeps from the walls, metres (the ball 5 cm clear)."""
+    return world.config.ball.radius + 0.05
+
+
+def _ball_fits(world: World, bx: float, by: float) -> bool:
+    """A ball centred at (bx, by) keeps ``_ball_margin`` from the walls."""
+    f, margin = world.config.field, _ball_margin(world)
+    return abs(bx) <= f.half_length - margin and abs(by) <= f.half_width - margin
+
+
 def _ball_spot(world: World, x_range: tuple[float, float]) -> tuple[float, float]:
-    f, margin = world.config.field, world.config.ball.radius + 0.05
+    f, margin = world.config.field, _ball_margin(world)
     return (_uniform(world, max(x_range[0], -f.half_length + margin),
                      min(x_range[1], f.half_length - margin)),
             _uniform(world, -f.half_width + margin, f.half_width - margin))
@@ -163,13 +174,12 @@ def approach_loose_ball(world: World) -> None:
     and where an approach that only learned from afar crept where the hand-coded one takes one
     cycle.
     """
-    f, margin = world.config.field, world.config.ball.radius + 0.05
     for _ in range(_MAX_TRIES):
         x, y, theta = _free_pose(world, (-4.5, 4.5), [])
         dist = _uniform(world, *LOOSE_DISTANCE)
         bearing = theta + _uniform(world, -LOOSE_BEARING, LOOSE_BEARING)
         bx, by = x + dist * math.cos(bearing), y + dist * math.sin(bearing)
-        if abs(bx) > f.half_length - margin or abs(by) > f.half_width - margin:
+        if not _ball_fits(world, bx, by):
             continue
         world.place_robot(world.learner, x, y, theta, _uniform(world, *LOOSE_DRIVE))
         speed = _uniform(world, *LOOSE_ROLL)
@@ -204,12 +214,11 @@ def approach_ball_near_keeper(world: World) -> None:
         approach_ball(world)
         return
     keeper = kx, ky, kr = _place_goalkeeper(world)
-    f, margin = world.config.field, world.config.ball.radius + 0.05
     for _ in range(_MAX_TRIES):
-        dist = _uniform(world, kr + margin, NEAR_KEEPER)
+        dist = _uniform(world, kr + _ball_margin(world), NEAR_KEEPER)
         direction = _uniform(world, -math.pi, math.pi)
         bx, by = kx + dist * math.cos(direction), ky + dist * math.sin(direction)
-        if abs(bx) > f.half_length - margin or abs(by) > f.half_width - margin:
+        if not _ball_fits(world, bx, by):
             continue
         if _learner_seeing(world, bx, by, [keeper, (bx, by, 0.1)]):
             world.place_ball(bx, by)
