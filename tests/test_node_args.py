@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 import time
@@ -112,6 +113,22 @@ def test_a_failure_while_shutting_down_is_a_clean_stop(ros_domain: int,
 
     monkeypatch.setattr(rclpy, 'spin', spin)
     assert run_node(lambda: Node('probe'), ['probe']) == 0
+
+
+def test_a_ctrl_c_inside_a_message_s_conversion_is_a_clean_stop(
+        ros_domain: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """pybind11 turns a Ctrl-C inside take_message into a RuntimeError, context still open."""
+    def spin(node: Node, executor: object = None) -> None:
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            raise RuntimeError("Unable to convert call argument '0' to Python object") from None
+
+    monkeypatch.setattr(rclpy, 'spin', spin)
+    monkeypatch.setattr(rclpy, 'ok', lambda **kwargs: True)  # rclpy's thread has not run yet
+    before = signal.getsignal(signal.SIGINT)
+    assert run_node(lambda: Node('probe'), ['probe']) == 0
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_a_failure_while_running_is_raised(ros_domain: int,

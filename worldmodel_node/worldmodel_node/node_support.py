@@ -148,6 +148,23 @@ def _unraisable(report: sys.UnraisableHookArgs) -> None:
         sys.__unraisablehook__(report)
 
 
+class _Interrupts:
+    """Python's SIGINT handler while a node runs: it counts the Ctrl-Cs, then raises as usual.
+
+    A Ctrl-C raises KeyboardInterrupt wherever Python code runs, also inside rclpy's native
+    conversion of a message being taken; pybind11 then drops it and raises a bare RuntimeError
+    ("Unable to convert call argument '0'", CI, worldmodel_node), before rclpy's signal thread
+    has shut the context down. The count tells that RuntimeError from a real failure.
+    """
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def __call__(self, signum: int, frame: object) -> None:
+        self.count += 1
+        signal.default_int_handler(signum, frame)
+
+
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Initialise rclpy, build the node, spin until Ctrl-C/SIGTERM, clean up; exit status 0."""
     args = list(args) if args is not None else list(sys.argv)
@@ -163,6 +180,9 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     # stack into the process's stderr before it dies, so that a segfault says where it was.
     faulthandler.enable(file=sys.__stderr__)
     sys.unraisablehook = _unraisable
+    # Before rclpy.init, whose native handler passes each signal on to the one it replaces.
+    interrupts = _Interrupts()
+    previous_sigint = signal.signal(signal.SIGINT, interrupts)
     rclpy.init(args=args)
     node = None
     # Made before the node, which says it is ready: a Ctrl-C inside an executor's construction
@@ -179,8 +199,9 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     except (rclpy_implementation.RCLError, RuntimeError):
         # A failure while running is real. During shutdown it is not: a Ctrl-C can close the
         # context under a subscription being taken (rclpy raises RCLError, or pybind11's
-        # RuntimeError converting the half-destroyed message).
-        if rclpy.ok():
+        # RuntimeError converting the half-destroyed message), or interrupt the conversion
+        # itself before the context is closed (see _Interrupts).
+        if rclpy.ok() and not interrupts.count:
             raise
     finally:
         # rclpy's handlers hand each signal to a thread of rclpy's own, which triggers every
@@ -198,4 +219,5 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
             rclpy.try_shutdown()
         finally:
             signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous_sigint)
     return 0
