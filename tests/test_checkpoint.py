@@ -20,7 +20,7 @@ import pytest
 from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import APPROACH_FITTED, APPROACH_SEES_KEEPER
+from learner_node.skills import APPROACH_DIMS_FITTED, APPROACH_SEES_KEEPER, SKILLS
 from learner_node.trainer import play_episode
 from sim_node.world import World
 
@@ -98,11 +98,11 @@ def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
 def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch
                                                                ) -> None:
-    path = tmp_path / 'v5.npz'
-    monkeypatch.setattr(checkpoint, 'VERSION', 5)
+    path = tmp_path / 'v6.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 6)
     save(HierarchicalAgent(), path)
     monkeypatch.undo()
-    with pytest.raises(CheckpointError, match=r'version 5, this learner reads version 6 .*'
+    with pytest.raises(CheckpointError, match=r'version 6, this learner reads version 7 .*'
                                               'pre-train again'):
         load(HierarchicalAgent(), path)
 
@@ -241,13 +241,25 @@ def test_a_checkpoint_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
 def test_a_checkpoint_learned_over_other_features_is_refused(tmp_path: Path) -> None:
     """Weights of the same shape over other tiles would load silently and act at random."""
     path = tmp_path / 'fitted.npz'
-    save(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))),
-         path)
+    fitted = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_FITTED)
+    save(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', fitted),))), path)
     with pytest.raises(CheckpointError, match=r'approachBall was learned over the features '
                                               r"\[\['ball_dist', 0.0, 4.0, 16, False\]"):
         load(HierarchicalAgent(), path)
-    load(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', APPROACH_FITTED),))),
-         path)
+    load(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', fitted),))), path)
+
+
+def test_a_checkpoint_learned_with_other_actions_is_refused(tmp_path: Path) -> None:
+    """As many actions that command other turns would load silently and act at random."""
+    path = tmp_path / 'fixed.npz'
+    gains = SKILLS['approachBall'].omega_levels
+    fixed = replace(SKILLS['approachBall'], steer_gains=False,
+                    omega_levels=tuple(g / 6.0 for g in gains))
+    save(HierarchicalAgent(AgentConfig(skill_overrides=(('approachBall', fixed),))), path)
+    with pytest.raises(CheckpointError, match=r"approachBall was learned over the actions "
+                                              r"{'steer_gains': False, 'actions': \[\[0.0, 0.0, "
+                                              r"False\], \[0.0, 0.25"):
+        load(HierarchicalAgent(), path)
 
 
 def test_a_checkpoint_learned_over_other_feature_groups_is_refused(tmp_path: Path) -> None:

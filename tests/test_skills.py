@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
@@ -44,9 +45,33 @@ def test_every_skill_is_defined_completely() -> None:
         assert skill.scenario in SCENARIOS
         assert name in HANDCODED and skill.handcoded is HANDCODED[name]
         assert len(skill.actions) == len(set(skill.actions)) >= 2
-        assert all(-1.0 <= v <= 1.0 and -1.0 <= w <= 1.0 for v, w, _ in skill.actions)
+        assert all(-1.0 <= v <= 1.0 for v, _, _ in skill.actions)
+        if skill.steer_gains:  # gains on the ball's bearing, turning towards it
+            assert all(w >= 0.0 for _, w, _ in skill.actions)
+        else:
+            assert all(-1.0 <= w <= 1.0 for _, w, _ in skill.actions)
         assert any(k for _, _, k in skill.actions) == (name in {'shootGoal', 'shootAway'})
         assert skill.dims and skill.max_cycles > 0
+
+
+def test_the_approach_turns_towards_the_ball_in_proportion_to_its_bearing() -> None:
+    """Each command turns at one of the gains times the bearing, within the robot's limit."""
+    agent = HierarchicalAgent(seed=0)
+    runner = agent.skills['approachBall']
+    limit = agent.config.robot.max_omega
+    gains = sorted({w for _, w, _ in runner.skill.actions})
+    assert gains == [0.0, 1.5, 3.0, 6.0]
+    rng = np.random.default_rng(0)
+    turns = set()
+    for bearing in rng.uniform(-math.pi, math.pi, 300):
+        f = Features(ball_visible=True, ball_dist=2.0, ball_angle=float(bearing))
+        _, omega, kick = runner.start(f)
+        runner.abandon()
+        allowed = [max(-limit, min(limit, g * bearing)) for g in gains]
+        assert not kick and min(abs(omega - a) for a in allowed) < 1e-12, (bearing, omega)
+        assert omega * bearing >= 0.0  # never away from the ball
+        turns.add(round(omega / bearing, 6) if abs(omega) < limit else 'limit')
+    assert turns == {0.0, 1.5, 3.0, 6.0, 'limit'}  # every gain chosen, and the limit reached
 
 
 def test_the_approach_that_sees_the_keeper_tiles_it_apart_from_the_ball() -> None:

@@ -28,14 +28,15 @@ from learner_node.linear import LearningParams
 from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 6
+VERSION = 7
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over). 3: each skill's features are recorded and
 checked on load (``AgentConfig.skill_overrides`` can change them). 4: dribbleBall's goal is a
 shot position (aimed), and its scenario reaches 7.5 m: its values of version 3 mean something
 else. 5: shootGoal sees its speed and may drive on with the ball (three features, two speeds).
 6: approachBall fails when it reaches the ball too fast to hand over: its values of version 5
-learned to drive on from there.
+learned to drive on from there. 7: approachBall's turns are gains on the ball's bearing (16
+actions instead of 28 fixed turn rates); each skill's actions are recorded and checked on load.
 """
 
 
@@ -69,7 +70,8 @@ def _metadata(agent: HierarchicalAgent) -> dict:
         'skills': {name: {'actions': r.learner.n_actions, 'size': r.learner.coder.size,
                           'tilings': r.learner.coder.tilings, 'steps': r.steps,
                           'refused': r.learner.refused_updates,
-                          'features': _features(r.skill), 'groups': _groups(r.skill)}
+                          'features': _features(r.skill), 'groups': _groups(r.skill),
+                          'commands': _commands(r.skill)}
                    for name, r in agent.skills.items()},
         'selector': {'actions': agent.selector.n_actions, 'size': agent.selector.coder.size,
                      'tilings': agent.selector.coder.tilings,
@@ -86,6 +88,11 @@ def _metadata(agent: HierarchicalAgent) -> dict:
 def _features(skill: Skill) -> list[list]:
     """A skill's tile-coded features as JSON: [name, low, high, tiles, wrap] each."""
     return [[d.name, d.low, d.high, d.tiles, d.wrap] for d in skill.dims]
+
+
+def _commands(skill: Skill) -> dict:
+    """What a skill's actions command, as JSON: their (v, omega, kick) levels, steered or not."""
+    return {'steer_gains': skill.steer_gains, 'actions': [list(a) for a in skill.actions]}
 
 
 def _groups(skill: Skill) -> list[list[str]] | None:
@@ -223,10 +230,11 @@ def _check_config(path: Path, config: object) -> None:
 
 
 def _check_features(path: Path, agent: HierarchicalAgent, meta: dict) -> None:
-    """Refuse weights learned over other features than the agent's skills have."""
+    """Refuse weights learned over other features or actions than the agent's skills have."""
     for name, runner in agent.skills.items():
         for key, what, mine in (('features', 'features', _features(runner.skill)),
-                                ('groups', 'feature groups', _groups(runner.skill))):
+                                ('groups', 'feature groups', _groups(runner.skill)),
+                                ('commands', 'actions', _commands(runner.skill))):
             saved = meta['skills'][name].get(key)
             if saved != mine:
                 raise CheckpointError(f'{path}: {name} was learned over the {what} '

@@ -138,11 +138,12 @@ class SkillRunner:
         self._kicking = False
         self._pending = 0.0
 
-    def _command(self, action: int) -> Command:
+    def _command(self, action: int, f: Features) -> Command:
         self._action = action
         v, omega, kick = self.skill.actions[action]
         self._kicking = kick
-        return v * self.robot.max_v, omega * self.robot.max_omega, kick
+        turn = self.skill.turn_fraction(omega, f, self.robot.max_omega)
+        return v * self.robot.max_v, turn * self.robot.max_omega, kick
 
     def reset_progress(self, f: Features) -> None:
         """Start judging a new execution from situation ``f``."""
@@ -176,7 +177,7 @@ class SkillRunner:
         self.reset_progress(f)
         self.steps += 1
         self.execution_return = 0.0
-        return self._command(self.learner.begin(self.skill.state(f)))
+        return self._command(self.learner.begin(self.skill.state(f)), f)
 
     def step(self, f: Features) -> tuple[Command | None, str]:
         """Learn from the last action's outcome; the next command, or None and how it ended."""
@@ -193,7 +194,7 @@ class SkillRunner:
             self._kicking = False
             return STOP_COMMAND, outcome
         self.steps += 1
-        return self._command(self.learner.step(STEP_REWARD, self.skill.state(f))), outcome
+        return self._command(self.learner.step(STEP_REWARD, self.skill.state(f)), f), outcome
 
     def abandon(self) -> None:
         """End the execution without learning from it (episode over, interrupted, input jump)."""

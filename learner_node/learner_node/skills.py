@@ -72,6 +72,10 @@ class Skill:
     58-90 % after 16000 (seeds 0-2; the shot pre-trained at rest needed 4x for 83 %).
     approachBall has 3x: in the goalkeeper game with both levels learning it returns +74.4
     over the last 100 of 500 episodes against +65.9 with 1x (10 seeds, paired p < 0.001)."""
+    steer_gains: bool = False
+    """The omega levels are gains on the ball's bearing instead of turn rates: the robot turns
+    at level x bearing (rad/s per radian of bearing), within its limit. An approach steering
+    so keeps aiming at the ball whatever its bearing, where a fixed turn rate overshoots."""
     kick_ends_choice: bool = False
     """After a kick from the fingers nothing the robot does changes the outcome: the skill
     stops choosing and the kick's step is learned from the outcome once it is decided (one
@@ -83,6 +87,12 @@ class Skill:
         kicks = (False, True) if self.kick else (False,)
         object.__setattr__(self, 'actions', tuple(
             (v, w, k) for v in self.v_levels for w in self.omega_levels for k in kicks))
+
+    def turn_fraction(self, level: float, f: Features, max_omega: float) -> float:
+        """An omega level as a fraction of the robot's top turn rate, in situation ``f``."""
+        if not self.steer_gains:
+            return level
+        return max(-1.0, min(1.0, level * f.ball_angle / max_omega))
 
     def state(self, f: Features) -> list[float]:
         """The skill's feature vector of a situation (plain floats: the tile coder's input)."""
@@ -273,6 +283,12 @@ APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
 up to 4 m, speed over the 0-1 m/s approachBall commands. Quicker in its scenario, worse in the
 game. The ablation's ``approach_features_fitted`` plays it."""
 
+APPROACH_STEER_GAINS = (0.0, 1.5, 3.0, 6.0)
+"""approachBall's turns: gains on the ball's bearing, rad/s per radian (the hand-coded approach
+steers with 3). With seven fixed turn rates (``APPROACH_FIXED_TURNS``) it zigzagged from afar,
+alternating +-0.63 rad/s at bearings of about +-5 degrees, and took 1.66x the hand-coded
+cycles on the same starts."""
+
 OBSTACLE_DIMS = (Dimension('obstacle_bearing', -PI / 2, PI / 2, 8),
                  Dimension('obstacle_dist', 0.0, 3.0, 6))
 """The nearest opponent as an obstacle on the way to the ball: its bearing from the ball's in
@@ -281,12 +297,11 @@ distance in 0.5 m tiles up to 3 m (farther, or none seen: the end tile)."""
 
 SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
-          v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
-          kick=False,
+          v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=APPROACH_STEER_GAINS, kick=False,
           applicable=_approach_applies,
           success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
           failure=_approach_failed,
-          scenario='approachBall', max_cycles=150, pretrain_factor=3),
+          scenario='approachBall', max_cycles=150, pretrain_factor=3, steer_gains=True),
     Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                          Dimension('theta', -PI, PI, 8, wrap=True)),
           v_levels=(0.0, 0.5, 1.0), omega_levels=(-1.0, -0.5, 0.0, 0.5, 1.0), kick=False,
@@ -333,10 +348,17 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)
-APPROACH_FITTED = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_FITTED)
+APPROACH_FIXED_TURNS = replace(
+    SKILLS['approachBall'], omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
+    steer_gains=False)
+"""approachBall before its turns were gains on the ball's bearing: seven fixed turn rates
+(fractions of the top rate) at each of its four speeds, 28 actions (the ablation's
+``approach_fixed_turns``). The designs below that were tried and not adopted were tried on
+it."""
+APPROACH_FITTED = replace(APPROACH_FIXED_TURNS, dims=APPROACH_DIMS_FITTED)
 """approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
 APPROACH_SEES_KEEPER = replace(
-    SKILLS['approachBall'], dims=(*APPROACH_DIMS, *OBSTACLE_DIMS),
+    APPROACH_FIXED_TURNS, dims=(*APPROACH_DIMS, *OBSTACLE_DIMS),
     groups=(('ball_dist', 'ball_angle', 'v'), ('ball_dist', 'obstacle_bearing', 'obstacle_dist')),
     table_size=2**15, scenario='approachBallNearKeeper')
 """Tried, not adopted (README, "approachBall's pre-training budget"): approachBall that sees the
@@ -346,10 +368,10 @@ the keeper near the ball in half the executions (blind, 127 of its 144 stalls of
 were within 0.9 m of the keeper). Its two groups learn at half the step size each: after 3000
 executions seeds 0-1 succeed 90-94 % in the open, the blind approach 99 %. In the game it is
 level with the blind approach pre-trained alike. The ablation's ``approach_sees_keeper``."""
-APPROACH_BLIND_NEAR_KEEPER = replace(SKILLS['approachBall'], scenario='approachBallNearKeeper')
+APPROACH_BLIND_NEAR_KEEPER = replace(APPROACH_FIXED_TURNS, scenario='approachBallNearKeeper')
 """The blind approach pre-trained in ``APPROACH_SEES_KEEPER``'s scenario (the ablation's
 ``approach_blind_near_keeper``: what the features alone buy, against it)."""
-APPROACH_LOOSE_STARTS = replace(SKILLS['approachBall'], scenario='approachBallLoose')
+APPROACH_LOOSE_STARTS = replace(APPROACH_FIXED_TURNS, scenario='approachBallLoose')
 """Tried, not adopted (README, "approachBall pre-trained on loose balls"; the ablation's
 ``approach_loose_starts``): half the pre-training executions start with a loose ball at the
 fingers, where 2 of 3 of approachBall's game executions start and where it took 4.6 cycles to
@@ -359,7 +381,7 @@ APPROACH_LOOSE_STARTS_6X = replace(APPROACH_LOOSE_STARTS, pretrain_factor=6)
 """``APPROACH_LOOSE_STARTS`` pre-trained 6x, so that the starts from afar keep the adopted 3x
 budget and the loose ones come on top (the ablation's ``approach_loose_starts_6x``): +71.6
 against +74.4 (p = 0.15)."""
-APPROACH_BEARING_FINE = replace(SKILLS['approachBall'], dims=(
+APPROACH_BEARING_FINE = replace(APPROACH_FIXED_TURNS, dims=(
     APPROACH_DIMS[0], Dimension('ball_angle', -PI / 4, PI / 4, 12), APPROACH_DIMS[2]))
 """Tried, not adopted (README, "approachBall's bearing in 7.5 degree tiles"; the ablation's
 ``approach_bearing_fine``): the ball's bearing in 7.5 degree tiles within +-45 degrees, where

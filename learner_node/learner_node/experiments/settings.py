@@ -25,6 +25,7 @@ from learner_node.skills import (
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     APPROACH_FIVE_BUDGETS,
+    APPROACH_FIXED_TURNS,
     APPROACH_LOOSE_STARTS,
     APPROACH_LOOSE_STARTS_6X,
     APPROACH_ONE_BUDGET,
@@ -247,7 +248,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_FIVE_BUDGETS),))),
         'approach_drives_on_too_fast': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_DRIVES_ON),))),
-        # not a change taken back but one tried and not adopted (README)
+        'approach_fixed_turns': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_FIXED_TURNS),))),
+        # not a change taken back but one tried and not adopted (README), on fixed turns
         'approach_features_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FITTED),))),
         'approach_bearing_fine': Setting('goalkeeper', AgentConfig(
