@@ -180,10 +180,12 @@ STREAMS = {WORLD_MODEL, FIELD_MARKERS, ODOM, TF.lstrip('/')}
 
 
 def matched(node: FieldViewNode, listener: ViewListener) -> bool:
-    """Both ends of every stream between the view and the listener matched to each other.
+    """Both ends of every stream between the view and the listener matched to something.
 
     The graph can list an endpoint before the DDS writer and reader have matched (CI under
     load once lost the first drawing so), and a volatile stream reaches only matched readers.
+    Under load a count can also still include the previous test's listener, whose participant
+    is gone but not yet forgotten (CI lost a first drawing so too): ``send`` resends.
     """
     def streams(endpoints: Iterator) -> list:
         return [e for e in endpoints if e.topic_name.lstrip('/') in STREAMS]
@@ -194,17 +196,33 @@ def matched(node: FieldViewNode, listener: ViewListener) -> bool:
                     for r in streams(s for n in nodes for s in n.subscriptions)))
 
 
+RESEND = 2.0
+"""Seconds ``send`` waits for a drawing before it publishes the world model again."""
+
+
 def send(node: FieldViewNode, listener: ViewListener, m: Model) -> MarkerArray:
-    """Publish one world model and return the MarkerArray drawn from it (by its stamp)."""
+    """Publish one world model until it is drawn; the first MarkerArray drawn from it.
+
+    Drawing the same world model again changes nothing in the scene (no deletions), so a
+    resend lost to a match not yet made costs only a repeated drawing.
+    """
     assert spin(node, listener, lambda: matched(node, listener))
-    listener.world_models.publish(world_model_to_msg(m))
+    msg = world_model_to_msg(m)
+    sent = [-math.inf]
 
     def drawn() -> list[MarkerArray]:
         return [a for a in listener.markers
                 if time_to_seconds(a.markers[-1].header.stamp) == m.stamp]
-    assert spin(node, listener, lambda: len(drawn()) > 0)
-    (array,) = drawn()
-    return array
+
+    def arrived() -> bool:
+        if drawn():
+            return True
+        if time.monotonic() - sent[0] >= RESEND:
+            listener.world_models.publish(msg)
+            sent[0] = time.monotonic()
+        return False
+    assert spin(node, listener, arrived)
+    return drawn()[0]
 
 
 def keyed(array: MarkerArray, action: int = Marker.ADD) -> dict[tuple[str, int], Marker]:
@@ -267,7 +285,8 @@ def test_a_bad_world_model_is_not_drawn_and_the_node_goes_on(
     listener.world_models.publish(world_model_to_msg(model(x=50.0, cycle=3)))
     array = send(node, listener, model(stamp=10.3, cycle=4))
     assert 'cycle 4' in keyed(array)['status', 0].text
-    assert node.drawn == 2
+    captions = [keyed(a)['status', 0].text for a in listener.markers]
+    assert not [c for c in captions if 'cycle 2' in c or 'cycle 3' in c], captions
 
 
 @pytest.mark.ros
