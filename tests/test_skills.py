@@ -10,8 +10,11 @@ import pytest
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import (
+    APPROACH_BLIND_TO_REACH,
     APPROACH_SEES_KEEPER,
     NO_OBSTACLE_DISTANCE,
+    REACH_DISTANCE,
+    REACH_TIME_LIMIT,
     SKILL_NAMES,
     SKILLS,
 )
@@ -95,6 +98,29 @@ def test_the_approach_that_sees_the_keeper_tiles_it_apart_from_the_ball() -> Non
     assert tiles['alone'][:8] == tiles['ahead'][:8] == tiles['behind'][:8]
     assert not set(tiles['alone'][8:]) & set(tiles['ahead'][8:])
     assert tiles['alone'][8:] == tiles['behind'][8:]  # far behind: as good as none
+
+
+def test_the_reach_time_is_the_distance_to_the_fingers_over_the_speed() -> None:
+    """Seconds until the fingers reach the ball; the limit for a robot standing or backing."""
+    def reach(ball_dist: float, v: float) -> float:
+        return SKILLS['approachBall'].state(Features(ball_visible=True, ball_dist=ball_dist,
+                                                     v=v))[3]
+
+    assert reach(REACH_DISTANCE + 0.5, 1.0) == pytest.approx(0.5)
+    assert reach(REACH_DISTANCE + 0.5, 0.25) == pytest.approx(2.0)
+    assert reach(REACH_DISTANCE + 0.1, 0.5) == pytest.approx(0.2)
+    assert reach(REACH_DISTANCE - 0.05, 0.5) == 0.0  # in the fingers already
+    assert reach(3.0, 0.0) == reach(3.0, -0.3) == reach(5.0, 0.5) == REACH_TIME_LIMIT
+    # braking: at 1 m/s, 0.1 m and 0.3 m from the fingers share half their tiles by the
+    # distance and speed alone (the approach before), none once the reach time is tiled
+    shared = {}
+    for skill in (APPROACH_BLIND_TO_REACH, SKILLS['approachBall']):
+        coder = HierarchicalAgent(AgentConfig(skill_overrides=(
+            ('approachBall', skill),))).skills['approachBall'].learner.coder
+        near, far = (set(coder.tile_list(skill.state(Features(
+            ball_visible=True, ball_dist=REACH_DISTANCE + d, v=1.0)))) for d in (0.1, 0.3))
+        shared[skill.dims[-1].name] = len(near & far)
+    assert shared == {'v': 4, 'reach_time': 0}
 
 
 @pytest.mark.slow

@@ -118,7 +118,26 @@ def _obstacle_bearing(f: Features) -> float:
     return wrap_angle(f.opp_angle - f.ball_angle)
 
 
+REACH_DISTANCE = 0.39
+"""Centre-to-centre distance (m) at which a ball enters the fingers (held it is 0.335 m away)."""
+REACH_TIME_LIMIT = 2.0
+"""``reach_time`` of a robot standing or backing (s): beyond every tile, as one far off."""
+
+
+def _reach_time(f: Features) -> float:
+    """Seconds until the fingers reach the ball at the robot's speed, at most the limit.
+
+    The relevant quantity for braking: a robot at 1 m/s needs 0.2 s to slow to a hand-over
+    speed, which the ball's distance alone (0.5 m tiles) places in the wrong tile.
+    """
+    if f.v <= 0.0:
+        return REACH_TIME_LIMIT
+    return min(REACH_TIME_LIMIT, max(0.0, f.ball_dist - REACH_DISTANCE) / f.v)
+
+
 def _value(f: Features, name: str) -> float:
+    if name == 'reach_time':
+        return _reach_time(f)
     if name == 'aim_angle':
         return aim_angle(f)
     if name == 'obstacle_bearing':
@@ -274,9 +293,14 @@ _DRIBBLE_OMEGA = Dimension('omega', -1.0, 1.0, 6)
 _AHEAD = Dimension('ball_angle', -PI / 2, PI / 2, 12)
 """The ball's bearing, fine ahead (15 degree tiles); beyond 90 degrees it falls in the end
 tiles, where the answer is the same: turn hard."""
-APPROACH_DIMS = (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V)
-"""approachBall's features: the ball's distance in 0.5 m tiles over the camera's range, its
-bearing, the robot's speed."""
+APPROACH_DIMS_NO_REACH = (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V)
+"""approachBall's features before it saw its reach time: the ball's distance in 0.5 m tiles over
+the camera's range, its bearing, the robot's speed."""
+APPROACH_DIMS = (*APPROACH_DIMS_NO_REACH, Dimension('reach_time', 0.0, 1.6, 8))
+"""approachBall's features: ``APPROACH_DIMS_NO_REACH`` and ``reach_time``, the seconds until
+its fingers reach the ball at its speed, in 0.2 s tiles: when to brake. Braking from 1 m/s to a
+hand-over takes 0.2 m, inside one of the distance's 0.5 m tiles, so the approach blind to it
+compromised on a speed (0.57 m/s on average in its scenario, the hand-coded 0.86)."""
 APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
                         Dimension('v', 0.0, 1.0, 4))
 """Tried, not adopted (README, "approachBall brakes to the fingers"): distance in 0.25 m tiles
@@ -301,7 +325,8 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           applicable=_approach_applies,
           success=lambda f, p: f.ball_in_fingers and f.v <= HANDOVER_SPEED,
           failure=_approach_failed,
-          scenario='approachBall', max_cycles=150, pretrain_factor=3, steer_gains=True),
+          scenario='approachBall', max_cycles=150, table_size=2**15, pretrain_factor=3,
+          steer_gains=True),
     Skill('searchBall', (Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
                          Dimension('theta', -PI, PI, 8, wrap=True)),
           v_levels=(0.0, 0.5, 1.0), omega_levels=(-1.0, -0.5, 0.0, 0.5, 1.0), kick=False,
@@ -350,15 +375,15 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 SKILL_NAMES = tuple(SKILLS)
 APPROACH_FIXED_TURNS = replace(
     SKILLS['approachBall'], omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
-    steer_gains=False)
-"""approachBall before its turns were gains on the ball's bearing: seven fixed turn rates
-(fractions of the top rate) at each of its four speeds, 28 actions (the ablation's
-``approach_fixed_turns``). The designs below that were tried and not adopted were tried on
-it."""
+    steer_gains=False, dims=APPROACH_DIMS_NO_REACH, table_size=2**14)
+"""approachBall before its turns were gains on the ball's bearing (and before it saw its reach
+time): seven fixed turn rates (fractions of the top rate) at each of its four speeds, 28
+actions (the ablation's ``approach_fixed_turns``). The designs below that were tried and not
+adopted were tried on it."""
 APPROACH_FITTED = replace(APPROACH_FIXED_TURNS, dims=APPROACH_DIMS_FITTED)
 """approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
 APPROACH_SEES_KEEPER = replace(
-    APPROACH_FIXED_TURNS, dims=(*APPROACH_DIMS, *OBSTACLE_DIMS),
+    APPROACH_FIXED_TURNS, dims=(*APPROACH_DIMS_NO_REACH, *OBSTACLE_DIMS),
     groups=(('ball_dist', 'ball_angle', 'v'), ('ball_dist', 'obstacle_bearing', 'obstacle_dist')),
     table_size=2**15, scenario='approachBallNearKeeper')
 """Tried, not adopted (README, "approachBall's pre-training budget"): approachBall that sees the
@@ -382,12 +407,16 @@ APPROACH_LOOSE_STARTS_6X = replace(APPROACH_LOOSE_STARTS, pretrain_factor=6)
 budget and the loose ones come on top (the ablation's ``approach_loose_starts_6x``): +71.6
 against +74.4 (p = 0.15)."""
 APPROACH_BEARING_FINE = replace(APPROACH_FIXED_TURNS, dims=(
-    APPROACH_DIMS[0], Dimension('ball_angle', -PI / 4, PI / 4, 12), APPROACH_DIMS[2]))
+    APPROACH_DIMS_NO_REACH[0], Dimension('ball_angle', -PI / 4, PI / 4, 12),
+    APPROACH_DIMS_NO_REACH[2]))
 """Tried, not adopted (README, "approachBall's bearing in 7.5 degree tiles"; the ablation's
 ``approach_bearing_fine``): the ball's bearing in 7.5 degree tiles within +-45 degrees, where
 the approach steers (beyond, the end tiles: turn hard), instead of 15 degree tiles within +-90.
 From afar the learned approach zigzags at about +-5 degrees, inside one of those tiles. In
 fig1's game (10 seeds, last 100 episodes) +72.4 against +74.4 (p = 0.13 the other way)."""
+APPROACH_BLIND_TO_REACH = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_NO_REACH,
+                                  table_size=2**14)
+"""approachBall before it saw its reach time (the ablation's ``approach_blind_to_reach``)."""
 APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
 """approachBall pre-trained with the common budget, as before it had 3x (the ablation's
 ``approach_pretraining_1x``)."""

@@ -46,7 +46,7 @@ class Dimension:
 TABLE_LIMIT = 1 << 20
 """Tiles (all tilings' cells together) up to which a coder looks its hashed indices up in a
 table made once, instead of hashing every state; every default coder is far below it (the
-largest, the selector's ball-against-goal group, has 25,088)."""
+largest, approachBall's, has 94,080)."""
 
 
 class TileCoder:

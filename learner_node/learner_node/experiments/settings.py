@@ -22,6 +22,7 @@ from learner_node.skills import (
     APPROACH_ANY_SPEED,
     APPROACH_BEARING_FINE,
     APPROACH_BLIND_NEAR_KEEPER,
+    APPROACH_BLIND_TO_REACH,
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     APPROACH_FIVE_BUDGETS,
@@ -248,6 +249,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_FIVE_BUDGETS),))),
         'approach_drives_on_too_fast': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_DRIVES_ON),))),
+        'approach_blind_to_reach': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_BLIND_TO_REACH),))),
         'approach_fixed_turns': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_FIXED_TURNS),))),
         # not a change taken back but one tried and not adopted (README), on fixed turns
