@@ -219,14 +219,14 @@ def test_the_learners_memory_is_resident_from_the_start_and_bounded() -> None:
     before = _resident_mb()
     for lrn in learners:
         lrn.weights[:] = 1.0
-    assert tables > 15.0  # what the weight tables take (17.3 MB today)
+    assert tables > 15.0  # what the weight tables take (19.1 MB today)
     assert _resident_mb() - before < 0.1 * tables
     sarsa = agent.skills['approachBall'].learner
     rng = np.random.default_rng(2)
-    sarsa.begin([3.0, 0.0, 0.0])
+    sarsa.begin([3.0, 0.0, 0.0, 2.0])
     history = math.ceil(math.log(DEFAULT_CUTOFF) / math.log(0.8)) + 1
     for _ in range(500):
-        sarsa.step(-1.0, rng.uniform([0.0, -1.5, -1.0], [6.0, 1.5, 1.0]).tolist())
+        sarsa.step(-1.0, rng.uniform([0.0, -1.5, -1.0, 0.0], [6.0, 1.5, 1.0, 2.0]).tolist())
         assert len(sarsa.traces) <= history * sarsa.coder.tilings
 
 

@@ -30,7 +30,7 @@ def test_pretrain_then_play_with_the_checkpoint(tmp_path: Path) -> None:
     rate = re.search(r'approachBall: success [\d.]+ % of the last (\d+) judged executions'
                      r'(?:, (\d+) more cut by the time limit)?\n', pre.stdout)
     assert rate and int(rate[1]) + int(rate[2] or 0) == executions == 60, pre.stdout
-    assert re.search(r'approachBall: [\d,]+ tiles seen in a table of 16,384, hash collision '
+    assert re.search(r'approachBall: [\d,]+ tiles seen in a table of 32,768, hash collision '
                      r'rate [\d.]+ %', pre.stdout)
     game = train('--scenario', 'goalkeeper', '--episodes', '4', '--seed', '2',
                  '--checkpoint', str(checkpoint), '--out', str(tmp_path / 'out'))
