@@ -25,18 +25,18 @@ from sim_node.world import World
 from worldmodel_node.features import Features
 
 # Measured (experiment skills, seeds 0-9, 100 greedy executions after 1000 pre-training
-# executions, 16000 for shootGoal, 3000 for approachBall; 2026-12-23, approachBall steering):
-# approachBall 1.00 (0.99-1.00), searchBall 0.99, turnBall 0.97 (0.88-1.00), dribbleBall 0.97,
-# shootGoal 0.79 handed the ball under way (0.48-0.92; seed 0 0.66), shootAway 0.48 (0.44-0.52),
-# freeFromStall 1.00. This test's seed 0, judged in world 1000: approachBall 0.99 (0.51
-# untrained), shootGoal 0.66 (0.26), shootAway 0.435 (0.44). Deterministic for the seed.
+# executions, 16000 for shootGoal, 3000 for approachBall; 2026-12-23, approachBall seeing its
+# reach time): approachBall 1.00, searchBall 0.99, turnBall 0.98, dribbleBall 0.98, shootGoal
+# 0.73 handed the ball under way, shootAway 0.50, freeFromStall 1.00. This test's seed 0,
+# judged in world 1000: approachBall 1.00 (0.51 untrained), turnBall 0.925, shootGoal 0.91
+# (0.26), shootAway 0.53 (0.44). Deterministic for the seed.
 THRESHOLDS = {'approachBall': 0.9, 'searchBall': 0.9, 'turnBall': 0.9, 'dribbleBall': 0.85,
               'shootGoal': 0.6, 'shootAway': 0.4, 'freeFromStall': 0.9}
 """dribbleBall's is lower since its goal is a shot position (aimed, not only in range)."""
 MARGIN = {'shootGoal': 0.15, 'shootAway': -0.1}
 """How much better than untrained a skill must be; 0.3 where not listed. shootAway, as a
 clearance that must end far from the own goal and not rolling back, does not improve with
-pre-training yet (seed 0: 0.44 untrained, 0.435 after; the hand-coded clearance 0.74): an open
+pre-training yet (seed 0: 0.44 untrained, 0.53 after; the hand-coded clearance 0.74): an open
 defect, stated in the README, held here only against collapsing (its floor, and no more than
 0.1 below its untrained self, since the two measures differ by the noise alone)."""
 

@@ -299,7 +299,7 @@ the camera's range, its bearing, the robot's speed."""
 APPROACH_DIMS = (*APPROACH_DIMS_NO_REACH, Dimension('reach_time', 0.0, 1.6, 8))
 """approachBall's features: ``APPROACH_DIMS_NO_REACH`` and ``reach_time``, the seconds until
 its fingers reach the ball at its speed, in 0.2 s tiles: when to brake. Braking from 1 m/s to a
-hand-over takes 0.2 m, inside one of the distance's 0.5 m tiles, so the approach blind to it
+hand-over takes 0.16 m, inside one of the distance's 0.5 m tiles, so the approach blind to it
 compromised on a speed (0.57 m/s on average in its scenario, the hand-coded 0.86)."""
 APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
                         Dimension('v', 0.0, 1.0, 4))
