@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from learner_node.tilecoding import Dimension
+from sim_node.config import BallConfig, RobotConfig
 from sim_node.handcoded import SKILLS as HANDCODED
 from sim_node.handcoded import aim_angle
 from worldmodel_node.features import Features
@@ -118,8 +119,9 @@ def _obstacle_bearing(f: Features) -> float:
     return wrap_angle(f.opp_angle - f.ball_angle)
 
 
-REACH_DISTANCE = 0.39
-"""Centre-to-centre distance (m) at which a ball enters the fingers (held it is 0.335 m away)."""
+REACH_DISTANCE = RobotConfig().front + BallConfig().radius + 0.5 * RobotConfig().finger_length
+"""Distance (m) of a ball ahead at which the world counts it between the fingers (0.39, the
+bound of ``World._in_fingers``; held it is 0.335 m away)."""
 REACH_TIME_LIMIT = 2.0
 """``reach_time`` of a robot standing or backing (s): beyond every tile, as one far off."""
 
@@ -373,9 +375,12 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)
+APPROACH_BLIND_TO_REACH = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_NO_REACH,
+                                  table_size=2**14)
+"""approachBall before it saw its reach time (the ablation's ``approach_blind_to_reach``)."""
 APPROACH_FIXED_TURNS = replace(
-    SKILLS['approachBall'], omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
-    steer_gains=False, dims=APPROACH_DIMS_NO_REACH, table_size=2**14)
+    APPROACH_BLIND_TO_REACH, omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
+    steer_gains=False)
 """approachBall before its turns were gains on the ball's bearing (and before it saw its reach
 time): seven fixed turn rates (fractions of the top rate) at each of its four speeds, 28
 actions (the ablation's ``approach_fixed_turns``). The designs below that were tried and not
@@ -414,9 +419,6 @@ APPROACH_BEARING_FINE = replace(APPROACH_FIXED_TURNS, dims=(
 the approach steers (beyond, the end tiles: turn hard), instead of 15 degree tiles within +-90.
 From afar the learned approach zigzags at about +-5 degrees, inside one of those tiles. In
 fig1's game (10 seeds, last 100 episodes) +72.4 against +74.4 (p = 0.13 the other way)."""
-APPROACH_BLIND_TO_REACH = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_NO_REACH,
-                                  table_size=2**14)
-"""approachBall before it saw its reach time (the ablation's ``approach_blind_to_reach``)."""
 APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
 """approachBall pre-trained with the common budget, as before it had 3x (the ablation's
 ``approach_pretraining_1x``)."""
