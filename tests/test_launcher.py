@@ -35,7 +35,7 @@ from soccer_bringup.graph import (
     record_arguments,
 )
 from soccer_bringup.launcher import exit_reason
-from soccer_bringup.processes import Child
+from soccer_bringup.processes import Child, stop_all
 from soccer_ros2cli.api.message import import_type
 from worldmodel_node.msgconv import time_to_seconds
 
@@ -204,6 +204,32 @@ def test_ctrl_c_stops_a_child_of_a_process_that_ignores_it() -> None:
         assert child.process.wait(20.0) == -signal.SIGINT
     finally:
         child.stop()
+
+
+@pytest.mark.timeout(60)
+def test_children_are_stopped_one_after_the_other(tmp_path: Path) -> None:
+    """Each child gets its Ctrl-C only once the one before has exited (see ``stop_all``)."""
+    script = ('import pathlib, signal, sys, time\n'
+              'log = pathlib.Path(sys.argv[1])\n'
+              'def bye(*_):\n'
+              '    log.write_text(f"{time.monotonic()} ")\n'
+              '    time.sleep(0.5)\n'
+              '    log.write_text(log.read_text() + f"{time.monotonic()}")\n'
+              '    sys.exit(0)\n'
+              'signal.signal(signal.SIGINT, bye)\n'
+              'print("ready", flush=True)\n'
+              'time.sleep(60)')
+    logs = [tmp_path / f'{i}.log' for i in range(3)]
+    children = [Child(f'child{i}', [sys.executable, '-c', script, str(log)], out=None)
+                for i, log in enumerate(logs)]
+    try:
+        assert wait_until(lambda: all(c.lines for c in children), 30.0)
+        assert stop_all(children) == {'child0': 0, 'child1': 0, 'child2': 0}
+        spans = [tuple(map(float, log.read_text().split())) for log in logs]
+        assert all(spans[i][1] < spans[i + 1][0] for i in range(2)), spans
+    finally:
+        for child in children:
+            child.stop()
 
 
 @pytest.mark.ros

@@ -123,13 +123,12 @@ class Launcher:
     def stop(self) -> dict[str, int]:
         """Stop every child (SIGINT, then SIGTERM, then SIGKILL); name -> exit code.
 
-        The nodes first, all together; the recorder once they are gone, so that it takes
-        everything they sent.
+        One at a time (see ``stop_all``): the nodes the last started first, so the source
+        (started once the graph is connected) before the nodes it feeds; the recorder once
+        they are gone, so that it takes everything they sent.
         """
-        nodes = [c for c in self.children if c.name != RECORDER]
-        stopped = stop_all(nodes)
-        stopped.update(stop_all([c for c in self.children if c.name == RECORDER]))
-        return stopped
+        nodes = [c for c in reversed(self.children) if c.name != RECORDER]
+        return stop_all([*nodes, *(c for c in self.children if c.name == RECORDER)])
 
     def watch(self, until: Callable[[], bool] = lambda: False, interval: float = 0.1) -> None:
         """Return when a child has exited or ``until()`` holds."""

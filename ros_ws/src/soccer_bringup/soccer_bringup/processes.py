@@ -85,17 +85,12 @@ class Child:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(self.process.pid, sig)
 
-    def stop(self, timeout: float = 5.0, interrupted: bool = False) -> int:
-        """Stop the process group: SIGINT, then SIGTERM, then SIGKILL; return the exit code.
-
-        ``interrupted``: SIGINT was already sent, so only wait for it (a second one would
-        break into the child's clean shutdown).
-        """
+    def stop(self, timeout: float = 5.0) -> int:
+        """Stop the process group: SIGINT, then SIGTERM, then SIGKILL; return the exit code."""
         for sig in (signal.SIGINT, signal.SIGTERM):
             if self.process.poll() is not None:
                 break
-            if not (interrupted and sig == signal.SIGINT):
-                self.signal(sig)
+            self.signal(sig)
             try:
                 self.process.wait(timeout)
             except subprocess.TimeoutExpired:
@@ -111,8 +106,12 @@ class Child:
 
 
 def stop_all(children: Sequence[Child], timeout: float = 5.0) -> dict[str, int]:
-    """Stop every child (all signalled before any is waited on); name -> exit code."""
-    for child in children:
-        if child.poll() is None:
-            child.signal(signal.SIGINT)
-    return {child.name: child.stop(timeout, interrupted=True) for child in children}
+    """Stop the children one after the other, in their order; name -> exit code.
+
+    Not all at once: Fast DDS (2.14) can deadlock deleting a node's participant while its
+    discovery takes in a peer's endpoints going away. gdb on a graph stopped all at once: the
+    main thread waiting in ``DomainParticipant::set_listener`` (rmw's ``destroy_participant``),
+    a receive thread blocked in ``onReaderDiscovery`` from ``removeReaderProxyData``, both for
+    good; the node ignores SIGINT and SIGTERM and only SIGKILL ends it (1 of 40 stops, loaded).
+    """
+    return {child.name: child.stop(timeout) for child in children}
