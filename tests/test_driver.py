@@ -10,12 +10,12 @@ import pytest
 
 from learner_node.driver import LearnerDriver
 from learner_node.hierarchy import HierarchicalAgent
-from learner_node.trainer import perceive
+from learner_node.trainer import STOP, HeadlessGame, execute_skill, perceive
 from sim_node.scenarios import reset
 from sim_node.world import World
 from worldmodel_node.features import Features, unsound_feature
-from worldmodel_node.model import EpisodeEnd
-from worldmodel_node.processing import ProcessingConfig, WorldModelProcessor
+from worldmodel_node.model import EpisodeEnd, WorldModel
+from worldmodel_node.processing import BAD_VALUE, ProcessingConfig, WorldModelProcessor
 
 _FLOATS = [f.name for f in dataclasses.fields(Features) if f.type == 'float']
 _ABSURD = (math.nan, math.inf, -math.inf, 1e308, -1e308)
@@ -73,3 +73,40 @@ def test_a_refused_state_stops_the_robot_and_teaches_nothing() -> None:
         assert name in driver.last_refusal
     assert driver.refused_states == 6 and agent.total_steps == steps
     assert all(np.array_equal(a, b) for a, b in zip(before, _weights(agent), strict=True))
+
+
+class _ShotOff(World):
+    """A world whose solver shoots the ball off at 25 m/s on its ``at``-th step.
+
+    What ``World._advance`` allows when a finger squeezes the ball against a wall; the world
+    model is then beyond ``bounds.MAX_SPEED`` and the processing refuses it.
+    """
+
+    def __init__(self, at: int, seed: int) -> None:
+        super().__init__(seed=seed)
+        self.at, self.commands = at, []
+
+    def step(self, v: float, omega: float, kick: bool = False) -> WorldModel:
+        self.commands.append((v, omega, kick))
+        model = super().step(v, omega, kick)
+        if len(self.commands) == self.at:
+            model = dataclasses.replace(model, ball_visible=True, ball_vx=25.0)
+        return model
+
+
+def test_a_refused_world_model_is_dropped_and_the_robot_stopped_as_in_the_graph() -> None:
+    world = _ShotOff(at=6, seed=3)
+    game = HeadlessGame(world, HierarchicalAgent(seed=1), 'goalkeeper', episode_timeout=3.0)
+    plain = _ShotOff(at=0, seed=3)
+    HeadlessGame(plain, HierarchicalAgent(seed=1), 'goalkeeper', episode_timeout=3.0).play(1)
+    assert game.play(1)[0].reason == 'TIMEOUT'  # the episode goes on to its end
+    assert game.processor.rejections[BAD_VALUE] == 1
+    # Unanswered, as the world-model node drops it: sim_node's lockstep stop moves the world.
+    assert plain.commands[6] != STOP == world.commands[6] and STOP == (0.0, 0.0, False)
+    assert plain.commands[:6] == world.commands[:6]
+
+
+def test_a_refused_world_model_cuts_a_skills_execution() -> None:
+    plain = execute_skill(World(seed=3), HierarchicalAgent(seed=1), 'approachBall')
+    shot = execute_skill(_ShotOff(at=3, seed=3), HierarchicalAgent(seed=1), 'approachBall')
+    assert plain.cycles > 3 and (shot.outcome, shot.cycles) == ('cut', 3)

@@ -32,7 +32,7 @@ from learner_node.hierarchy import (
     freeze,
 )
 from learner_node.skills import SKILL_NAMES, STEP_REWARD
-from learner_node.trainer import execute_skill, perceive
+from learner_node.trainer import STOP, execute_skill, perceive
 from sim_node.config import NORMAL_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import select_skill
 from sim_node.scenarios import reset
@@ -173,8 +173,12 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
         model = reset(world, scenario, world.done or EpisodeEnd.NONE)
         score, total, running = (model.goals_for, model.goals_against), 0.0, None
         while True:
-            f = perceive(processor, model).features
-            command = running.step(f) if running is not None else None
+            state = perceive(processor, model)
+            if state is None:  # dropped, unanswered: the simulator stops the robot
+                command = STOP
+            else:
+                f = state.features
+                command = running.step(f) if running is not None else None
             if command is None:
                 if running is not None:
                     tallies[running.runner.skill.name].end(running.runner,

@@ -58,15 +58,20 @@ def summary_row(summary: EpisodeSummary) -> list:
             summary.choices, summary.chosen_value, summary.received]
 
 
-def perceive(processor: WorldModelProcessor, model: WorldModel) -> WorldStateData:
+STOP = (0.0, 0.0, False)
+"""What moves the world when a model gets no answer (v m/s, omega rad/s, kick): sim_node's stop
+after its lockstep timeout."""
+
+
+def perceive(processor: WorldModelProcessor, model: WorldModel) -> WorldStateData | None:
     """The world state of a simulated world model, as the world-model node makes it.
 
-    The simulator's stamp is the receive time; a rejection is a simulator bug and raised.
+    The simulator's stamp is the receive time. None when the processing refuses the model,
+    which the world-model node drops: a ball that the solver shoots off beyond
+    ``bounds.MAX_SPEED``, squeezed between a finger and a wall (``World._advance``).
     """
     state = processor.process(model, model.stamp)
-    if isinstance(state, Rejected):
-        raise RuntimeError(f'the simulator produced a rejected world model: {state}')
-    return state
+    return None if isinstance(state, Rejected) else state
 
 
 class HeadlessGame:
@@ -101,6 +106,9 @@ class HeadlessGame:
                 self._model = (self._reset(self.world.done) if self.world.done is not None
                                else self.world.step(c.v, c.omega, c.kick))
             state = perceive(self.processor, self._model)
+            if state is None:  # dropped, unanswered: the graph's simulator stops the robot
+                self._command = DriverCommand(*STOP)
+                continue
             finished = self.driver.finished_count
             self._command = self.driver.on_state(state)
             if self.driver.finished_count > finished:
@@ -118,7 +126,8 @@ class Execution:
     """How one execution of a skill in its scenario went."""
 
     outcome: str
-    """'success', 'failure' or 'cut' (the episode ended first, or the skill did not apply)."""
+    """'success', 'failure' or 'cut' (the episode ended first, the skill did not apply, or a
+    world model was refused)."""
     cycles: int = 0
     """Actions taken."""
     speed: float = 0.0
@@ -138,10 +147,11 @@ def execute_skill(world: World, agent: HierarchicalAgent, name: str,
     skill = runner.skill
     processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
 
-    features = perceive(processor, reset(world, scenario or skill.scenario,
-                                         world.done or EpisodeEnd.NONE)).features
-    if not skill.applicable(features):
+    state = perceive(processor, reset(world, scenario or skill.scenario,
+                                      world.done or EpisodeEnd.NONE))
+    if state is None or not skill.applicable(state.features):
         return Execution('cut')
+    features = state.features
     if handcoded:
         runner.reset_progress(features)
         command = skill.handcoded(features, agent.config.robot)
@@ -150,8 +160,12 @@ def execute_skill(world: World, agent: HierarchicalAgent, name: str,
     cycles, distance = 0, 0.0
     while True:
         model = world.step(*command)
-        features = perceive(processor, model).features
+        state = perceive(processor, model)
         cycles, distance = cycles + 1, distance + abs(model.v)
+        if state is None:  # an unphysical world ends the execution, as the episode's end does
+            runner.abandon()
+            return Execution('cut', cycles, distance / cycles)
+        features = state.features
         if handcoded:
             outcome = runner.judge(features, command[2])
             command = skill.handcoded(features, agent.config.robot)
