@@ -262,6 +262,28 @@ def test_a_ball_sped_up_within_a_cycle_does_not_pass_through_a_wall(monkeypatch)
         assert f.inside(*world.ball.position, margin=-r / 2)
 
 
+def test_a_ball_stopped_by_a_robot_never_comes_off_faster_than_it_came() -> None:
+    """A fast ball hitting a standing robot's side rebounds slower, wherever the cycle falls.
+
+    pymunk warm-starts a contact with the last step's impulse times the ratio of the step
+    lengths: an impact in a cycle's last fine step, then a cycle of longer steps, shot the ball
+    off at 22 m/s (fig2's strong-kicker seed 4, shootGoal's pre-training execution 1658).
+    """
+    r, half_width = WorldConfig().ball.radius, WorldConfig().robot.width / 2
+    fastest = []
+    for gap in np.linspace(0.05, 0.85, 33):  # the impact at every point of a cycle's steps
+        world = empty_world(seed=6)
+        world.place_robot(world.learner, 0.0, 0.0, 0.0)
+        world.place_ball(0.0, half_width + r + gap, 0.0, -7.65)
+        speeds = []
+        for _ in range(4):
+            world.step(0.0, 0.0)
+            speeds.append(math.hypot(*world.ball.velocity))
+        assert world.ball.position.y > 0.0  # bounced off, not through
+        fastest.append(max(speeds))
+    assert max(fastest) < 7.65, fastest
+
+
 # --- perception ------------------------------------------------------------------------------
 
 

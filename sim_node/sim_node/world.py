@@ -110,6 +110,8 @@ class World:
         """Why the current episode ended, None while it runs."""
         self._last_end = EpisodeEnd.NONE
         self._model: WorldModel | None = None
+        self._last_dt = CYCLE_DT / SUBSTEPS
+        """Length of the last physics step, seconds (see ``_advance``)."""
 
     @property
     def time(self) -> float:
@@ -289,9 +291,15 @@ class World:
 
         A fast ball gets finer steps: it never moves more than half its radius per step. The
         plan allows a robot to push it at up to twice the top speed; a ball sped up beyond that
-        within the cycle (squeezed between a turning robot's finger and a wall, the solver can
-        shoot it off at over 20 m/s) gets the rest of the cycle cut finer, or it would cross a
-        wall in one step and come out behind it.
+        within the cycle gets the rest of the cycle cut finer, or it would cross a wall in one
+        step and come out behind it.
+
+        pymunk (Chipmunk) starts each contact from the impulse of the step before, times the
+        ratio of the two step lengths, and the solver can take back only the unscaled impulse.
+        A cycle that begins longer steps with the ball touching something (say, just after a
+        fast ball hit a robot in a fine step) therefore takes its first step at the last
+        length: a 7.65 m/s impact in a 0.0056 s step followed by a 0.02 s one shot the ball
+        off at 22 m/s.
         """
         limit = 0.5 * self.config.ball.radius
         ball, space = self.ball, self.space
@@ -302,6 +310,11 @@ class World:
         watch = self.done is None and (
             abs(bodies.position(ball)[0]) + reach > self.config.field.half_length)
         done = 0
+        if dt > self._last_dt and self._ball_touches():
+            bodies.step(space, self._last_dt)
+            done, dt = 1, (CYCLE_DT - self._last_dt) / (steps - 1)
+            if watch:
+                self._check_goal()
         while done < steps:
             speed = math.hypot(*bodies.velocity(ball))
             if speed * dt > limit:
@@ -314,6 +327,13 @@ class World:
             done += 1
             if watch and self.done is None:
                 self._check_goal()
+        self._last_dt = dt
+
+    def _ball_touches(self) -> bool:
+        """Whether the ball is in contact with anything (a robot, a wall, a goal's net)."""
+        touching = []
+        self.ball.each_arbiter(touching.append)
+        return bool(touching)
 
     def observe(self) -> WorldModel:
         """The learner's world model of the current cycle (the same object until the next step)."""
