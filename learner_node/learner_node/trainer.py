@@ -67,8 +67,8 @@ def perceive(processor: WorldModelProcessor, model: WorldModel) -> WorldStateDat
     """The world state of a simulated world model, as the world-model node makes it.
 
     The simulator's stamp is the receive time. None when the processing refuses the model,
-    which the world-model node drops: a ball that the solver shoots off beyond
-    ``bounds.MAX_SPEED``, squeezed between a finger and a wall (``World._advance``).
+    which the world-model node drops (a ball beyond ``bounds.MAX_SPEED``, as pymunk's warm
+    start gave before ``World._advance`` guarded against it).
     """
     state = processor.process(model, model.stamp)
     return None if isinstance(state, Rejected) else state
