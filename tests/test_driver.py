@@ -78,8 +78,8 @@ def test_a_refused_state_stops_the_robot_and_teaches_nothing() -> None:
 class _ShotOff(World):
     """A world whose solver shoots the ball off at 25 m/s on its ``at``-th step.
 
-    What ``World._advance`` allows when a finger squeezes the ball against a wall; the world
-    model is then beyond ``bounds.MAX_SPEED`` and the processing refuses it.
+    What pymunk's warm start did before ``World._advance`` guarded against it; the world model
+    is then beyond ``bounds.MAX_SPEED`` and the processing refuses it.
     """
 
     def __init__(self, at: int, seed: int) -> None:

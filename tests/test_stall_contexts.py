@@ -21,7 +21,7 @@ def _tool() -> ModuleType:
 
 
 def test_it_plays_fig1s_episodes_and_counts_stalls_by_skill() -> None:
-    seed, episodes, pretrain = 4, 6, 8  # a seed whose six episodes free from stalls
+    seed, episodes, pretrain = 4, 6, 8  # a seed whose six episodes hand freeFromStall over
     stalls, handed, mean = _tool().watch(seed, episodes, 'skills_and_selection', pretrain)
     rows = run_task(Task('fig1', 'skills_and_selection', seed, episodes, pretrain, None))
     assert mean == sum(row[1] for row in rows) / episodes  # the CSV's returns
