@@ -219,7 +219,9 @@ def test_a_killed_learner_resumes_from_its_last_checkpoint(
     assert wait_until(lambda: loaded.search(again.output()), 20.0), again.output()
     resumed_at = int(loaded.search(again.output()).group(1))
     assert reached - every <= resumed_at <= reached
-    assert wait_until(lambda: len(graph_episodes(again)) >= 2, 60.0), again.output()[-2000:]
+    assert wait_until(lambda: len(graph_episodes(again)) >= 2, 60.0), (
+        again.output()[-2000:] + procs['sim'].output()[-2000:]
+        + procs['worldmodel'].output()[-2000:])
     numbers = [n for n, *_ in graph_episodes(again)]
     assert numbers[:2] == [resumed_at + 1, resumed_at + 2]
 
