@@ -24,6 +24,7 @@ setup(
             'train = learner_node.trainer:main',
             'bench = learner_node.bench:main',
             'experiment = learner_node.experiments.cli:main',
+            'claims = learner_node.experiments.report:main',
         ],
     },
 )

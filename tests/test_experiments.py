@@ -136,6 +136,11 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
                                     *(f'only_{n}' for n in SKILL_NAMES)}
     assert len(summary['claims']) == 3 + len(SKILL_NAMES)
     assert all(isinstance(c['holds'], bool) for c in summary['claims'])
+    # Each target carries its two sides' numbers, for `ros2 run learner_node claims`.
+    sides = summary['claims'][0]['numbers']
+    assert sides['all_learned']['mean'] == summary['game']['all_learned']['mean']
+    assert sides['all_handcoded']['high'] == summary['game']['all_handcoded']['high']
+    assert set(summary['claims'][1]['numbers']) == {f'only_{SKILL_NAMES[0]}', 'all_handcoded'}
     rates = summary['scenarios']['approachBall']['handcoded']['success_rate']
     assert all(0.0 <= r <= 1.0 for r in rates['values'])
     assert json.loads((directory / 'summary.json').read_text()) == json.loads(

@@ -41,7 +41,7 @@ The package along those seams: ``settings`` (what each experiment plays), ``pret
 (pre-trained agents shared between the tasks of a seed, in ``--out/pretrained/``), ``runner``
 (tasks, resume and outputs), ``executors`` (local processes or Ray), ``progress`` (its display),
 ``results`` (the episodes as tables), ``claims`` (statistics and summaries), ``plots`` (the
-figures) and ``cli`` (the command).
+figures), ``cli`` (the command) and ``report`` (summaries as one table of claims).
 """
 
 from learner_node.experiments.claims import summarise_fig2, summarise_fig3, summarise_table1
