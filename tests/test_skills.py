@@ -17,6 +17,8 @@ from learner_node.skills import (
     REACH_TIME_LIMIT,
     SKILL_NAMES,
     SKILLS,
+    TURN_SEES_WALL,
+    WALL_AHEAD_LIMIT,
 )
 from learner_node.trainer import pretrain, success_rate
 from sim_node.handcoded import SKILLS as HANDCODED
@@ -121,6 +123,24 @@ def test_the_reach_time_is_the_distance_to_the_fingers_over_the_speed() -> None:
             ball_visible=True, ball_dist=REACH_DISTANCE + d, v=1.0)))) for d in (0.1, 0.3))
         shared[skill.dims[-1].name] = len(near & far)
     assert shared == {'v': 4, 'reach_time': 0}
+
+
+def test_the_wall_ahead_is_the_distance_along_the_heading_to_the_walls() -> None:
+    """turn_sees_wall's feature on the 9 x 5 m field: metres to the walls straight ahead."""
+    def ahead(x: float, y: float, degrees: float) -> float:
+        return TURN_SEES_WALL.state(Features(x=x, y=y, theta=math.radians(degrees)))[3]
+
+    assert ahead(0.0, -2.1, -90.0) == pytest.approx(0.4)  # facing the side wall
+    assert ahead(0.0, -2.1, -70.0) == pytest.approx(0.4 / math.sin(math.radians(70.0)))
+    assert ahead(4.0, 0.0, 0.0) == pytest.approx(0.5)  # the end wall; the goal mouth counts
+    assert ahead(4.0, 1.0, 45.0) == pytest.approx(0.5 * math.sqrt(2.0))  # the nearer wall
+    assert ahead(-4.4, 0.3, 180.0) == pytest.approx(0.1)
+    assert ahead(0.0, 0.0, 0.0) == ahead(0.0, 0.0, 90.0) == WALL_AHEAD_LIMIT  # far off
+    assert ahead(0.0, -2.6, -90.0) == 0.0  # a pose estimate beyond the wall
+    # the turn's own features are tiled as before, the wall apart with the aim
+    assert TURN_SEES_WALL.groups == (('aim_angle', 'omega', 'v'), ('aim_angle', 'wall_ahead'))
+    assert TURN_SEES_WALL.state(Features(theta=0.5))[:3] == SKILLS['turnBall'].state(
+        Features(theta=0.5))
 
 
 @pytest.mark.slow

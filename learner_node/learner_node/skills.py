@@ -18,6 +18,7 @@ from sim_node.config import BallConfig, RobotConfig
 from sim_node.handcoded import SKILLS as HANDCODED
 from sim_node.handcoded import aim_angle
 from worldmodel_node.features import Features
+from worldmodel_node.field import FieldConfig
 from worldmodel_node.geometry import wrap_angle
 
 SUCCESS_REWARD = 100.0
@@ -137,7 +138,34 @@ def _reach_time(f: Features) -> float:
     return min(REACH_TIME_LIMIT, max(0.0, f.ball_dist - REACH_DISTANCE) / f.v)
 
 
+WALL_AHEAD_LIMIT = 2.0
+"""``wall_ahead`` of a robot heading nowhere near a wall (m): beyond every tile."""
+_FIELD = FieldConfig()
+
+
+def _wall_ahead(f: Features) -> float:
+    """Metres from the robot's centre along its heading to the field's walls, at most the limit.
+
+    What a turn with the ball meets: held against a side wall, the ball blocks the turn that the
+    open field allows (goal mouths are counted as wall; there the shot, not the turn, applies).
+    """
+    c, s = math.cos(f.theta), math.sin(f.theta)
+    hl, hw = _FIELD.half_length, _FIELD.half_width
+    ahead = WALL_AHEAD_LIMIT
+    if c > 1e-9:
+        ahead = min(ahead, (hl - f.x) / c)
+    elif c < -1e-9:
+        ahead = min(ahead, (-hl - f.x) / c)
+    if s > 1e-9:
+        ahead = min(ahead, (hw - f.y) / s)
+    elif s < -1e-9:
+        ahead = min(ahead, (-hw - f.y) / s)
+    return max(0.0, ahead)
+
+
 def _value(f: Features, name: str) -> float:
+    if name == 'wall_ahead':
+        return _wall_ahead(f)
     if name == 'reach_time':
         return _reach_time(f)
     if name == 'aim_angle':
@@ -448,6 +476,14 @@ success after 1250 executions, 77 % after 1750, 90 % after 2000). As many action
 with the old levels 0.1 and 0.2 kept beside these it learned nothing in 4000 executions. Tried,
 not adopted: in the game it succeeds more often, and the return does not follow (README). The
 ablation's ``turn_drives_on`` plays it."""
+TURN_SEES_WALL = replace(SKILLS['turnBall'], dims=(
+    _TURN_AIM, _OMEGA, _V, Dimension('wall_ahead', 0.0, 1.2, 4)),
+    groups=(('aim_angle', 'omega', 'v'), ('aim_angle', 'wall_ahead')))
+"""turnBall seeing the wall ahead, in 0.3 m tiles up to 1.2 m (the ablation's
+``turn_sees_wall``). Blind to it, the turn learned in the open field pushes a ball held against a
+side wall along it without turning: seed 1, under the hand-coded choice, 47 of its 54 game
+executions that ran into the 100-cycle limit began within 0.7 m of a wall, repeating
+(0.3 m/s, 0.15 of the top turn rate); the hand-coded turn (0.2 m/s, 0.22) gets round."""
 SHOOT_AT_REST = replace(SKILLS['shootGoal'], dims=_SHOT_AIM, v_levels=(0.0,),
                         scenario='shootGoal', pretrain_factor=4)
 """shootGoal before it could drive on: blind to its speed, it only stops, pre-trained from rest

@@ -36,6 +36,7 @@ from learner_node.skills import (
     SHOOT_AT_REST,
     SKILL_NAMES,
     TURN_DRIVES_ON,
+    TURN_SEES_WALL,
 )
 from learner_node.trainer import train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
@@ -268,6 +269,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_BLIND_NEAR_KEEPER),))),
         'turn_drives_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('turnBall', TURN_DRIVES_ON),))),
+        # tried: turnBall seeing the wall ahead (README)
+        'turn_sees_wall': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('turnBall', TURN_SEES_WALL),))),
         'approach_any_speed_turn_drives_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_ANY_SPEED), ('turnBall', TURN_DRIVES_ON)))),
     },
