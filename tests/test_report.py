@@ -28,6 +28,10 @@ SUMMARY = {
          'test': _test(0.026007, True), 'holds': True},
         {'claim': 'b | c beats a', 'numbers': {'ratio': 0.81}, 'test': _test(0.0004, False),
          'holds': False},
+        {'claim': 'a skill that never learned beats its old self',
+         'numbers': {'a': _interval(1.0, 0.5, 1.5), 'b': _interval(1.0, 0.5, 1.5)},
+         'test': {'test': 'paired t-test, one-sided', 'statistic': None, 'p_value': None,
+                  'holds': False}, 'holds': False},
         {'claim': 'where they stand (descriptive)', 'numbers': {'a': _interval(1.0, 0.5, 1.5)},
          'test': None, 'holds': None},
     ]}
@@ -40,13 +44,15 @@ def _write(path: Path, data: object) -> Path:
 
 def test_each_tested_claim_is_a_row_with_its_numbers_test_and_verdict() -> None:
     rows = claims_table([SUMMARY]).splitlines()
-    assert len(rows) == 4  # the head's two lines and the two tested claims
+    assert len(rows) == 5  # the head's two lines and the three tested claims
     assert rows[2] == ("| fig1, seeds 10-12 | a beats b | a 78.0 [75.3, 80.8]; "
                        "b 3.48 [3.30, 3.66] | Welch's t-test, one-sided | 0.026 | **yes** |")
     assert rows[3] == ("| fig1, seeds 10-12 | b \\| c beats a | ratio 0.81 "
                        "| Welch's t-test, one-sided | < 0.001 | no |")
+    # a test that had no p-value (the same numbers on both sides, as swapped's can be)
+    assert rows[4].endswith('| paired t-test, one-sided | n/a | no |')
     everything = claims_table([SUMMARY], descriptive=True).splitlines()
-    assert everything[4] == ('| fig1, seeds 10-12 | where they stand (descriptive) '
+    assert everything[5] == ('| fig1, seeds 10-12 | where they stand (descriptive) '
                              '| a 1.00 [0.50, 1.50] |  |  | (descriptive) |')
 
 
@@ -74,7 +80,7 @@ def test_seeds_given_as_a_list_and_a_run_directory(tmp_path: Path,
     ('{"experiment": "fig1", "claims": [{"claim": "x", "holds": "yes", "test": null}]}',
      '"holds" must be'),
     ('{"experiment": "fig1", "claims": [{"claim": "x", "holds": false, '
-     '"test": {"test": "t", "p_value": "0.1"}}]}', 'numeric "p_value"'),
+     '"test": {"test": "t", "p_value": "0.1"}}]}', 'numeric or null "p_value"'),
 ])
 def test_a_file_that_is_not_a_summary_is_refused_naming_it(
         tmp_path: Path, capsys: pytest.CaptureFixture, content: str | bytes, fault: str) -> None:

@@ -36,9 +36,9 @@ def _check_claim(claim: object, where: str) -> dict:
     test = claim.get('test')
     if test is not None and not (
             isinstance(test, dict) and isinstance(test.get('test'), str)
-            and isinstance(test.get('p_value'), (int, float))):
+            and (test.get('p_value') is None or isinstance(test['p_value'], (int, float)))):
         raise SummaryError(f'{where}: "test" must be null or have a "test" name and a '
-                           f'numeric "p_value"')
+                           f'numeric or null "p_value"')
     if claim['holds'] is not None and test is None:
         raise SummaryError(f'{where}: a verdict without a test')
     return claim
@@ -101,7 +101,10 @@ def _numbers(numbers: object) -> str:
     return '; '.join(parts)
 
 
-def _p(p: float) -> str:
+def _p(p: float | None) -> str:
+    """A p-value as read; 'n/a' where the test had none (the two sides the same on every seed)."""
+    if p is None or not math.isfinite(p):
+        return 'n/a'
     return '< 0.001' if p < 0.001 else f'{p:.3f}'
 
 
