@@ -84,6 +84,7 @@ def _game_executions(results: list[dict]) -> dict:
 def summarise(results: list[dict]) -> dict:
     """Means with intervals over seeds, and each target with its paired one-sided test."""
     game = {v: [r['game'][v] for r in results] for v in results[0]['game']}
+    game_intervals = {v: _interval(values) for v, values in game.items()}
     hand = np.array(game['all_handcoded'])
     scenarios = {name: {who: {k: _interval([r['scenarios'][name][who][k] for r in results])
                               for k in ('success_rate', 'cycles_to_success', 'speed')}
@@ -94,39 +95,41 @@ def summarise(results: list[dict]) -> dict:
         return np.array([math.nan if v is None else v
                          for v in scenarios[name][who][key]['values']])
 
-    def numbers(**values: np.ndarray) -> dict:
-        """The claim's two sides, each as its mean and 95 % interval over the seeds."""
-        known = {k: _interval([float(x) if math.isfinite(x) else None for x in v])
-                 for k, v in values.items()}
-        return {k: {f: i[f] for f in ('mean', 'low', 'high')} for k, i in known.items()}
+    def sides(**intervals: dict) -> dict:
+        """A claim's numbers: its sides' means and 95 % intervals, as computed above."""
+        return {k: {f: i[f] for f in ('mean', 'low', 'high')} for k, i in intervals.items()}
+
+    def in_scenario(name: str, key: str) -> dict:
+        return sides(**{who: scenarios[name][who][key] for who in ('learned', 'handcoded')})
 
     learned = np.array(game['all_learned'])
     targets = [{
         'claim': f'all learned skills return within {ALL_LEARNED_MARGIN:g} of all hand-coded',
-        'numbers': numbers(all_learned=learned, all_handcoded=hand),
+        'numbers': sides(all_learned=game_intervals['all_learned'],
+                         all_handcoded=game_intervals['all_handcoded']),
         'test': greater_paired(learned + ALL_LEARNED_MARGIN, hand).as_dict()}]
     for name in SKILL_NAMES:
-        alone = np.array(game[f'only_{name}'])
+        alone = f'only_{name}'
         targets.append({
             'claim': f'{name} alone returns within {ONE_SKILL_MARGIN:g} of all hand-coded',
-            'numbers': numbers(**{f'only_{name}': alone, 'all_handcoded': hand}),
-            'test': greater_paired(alone + ONE_SKILL_MARGIN, hand).as_dict()})
-    cycles = {who: scenario('approachBall', who, 'cycles_to_success')
-              for who in ('learned', 'handcoded')}
-    shots = {who: scenario('shootGoal', who, 'success_rate') for who in ('learned', 'handcoded')}
+            'numbers': sides(**{alone: game_intervals[alone],
+                                'all_handcoded': game_intervals['all_handcoded']}),
+            'test': greater_paired(np.array(game[alone]) + ONE_SKILL_MARGIN, hand).as_dict()})
     targets += [{
         'claim': f'approachBall takes at most {APPROACH_CYCLES_RATIO:g}x the hand-coded cycles',
-        'numbers': numbers(learned=cycles['learned'], handcoded=cycles['handcoded']),
-        'test': greater_paired(APPROACH_CYCLES_RATIO * cycles['handcoded'],
-                               cycles['learned']).as_dict()}, {
+        'numbers': in_scenario('approachBall', 'cycles_to_success'),
+        'test': greater_paired(APPROACH_CYCLES_RATIO * scenario(
+            'approachBall', 'handcoded', 'cycles_to_success'),
+            scenario('approachBall', 'learned', 'cycles_to_success')).as_dict()}, {
         'claim': f'shootGoal succeeds at least {SHOOT_SUCCESS_RATIO:g}x as often as hand-coded',
-        'numbers': numbers(learned=shots['learned'], handcoded=shots['handcoded']),
-        'test': greater_paired(shots['learned'],
-                               SHOOT_SUCCESS_RATIO * shots['handcoded']).as_dict()}]
+        'numbers': in_scenario('shootGoal', 'success_rate'),
+        'test': greater_paired(scenario('shootGoal', 'learned', 'success_rate'),
+                               SHOOT_SUCCESS_RATIO * scenario('shootGoal', 'handcoded',
+                                                              'success_rate')).as_dict()}]
     for target in targets:
         target['holds'] = target['test']['holds']
     return {'experiment': 'skills', 'seeds': [r['seed'] for r in results],
-            'game': {v: _interval(values) for v, values in game.items()},
+            'game': game_intervals,
             'game_executions': _game_executions(results),
             'scenarios': scenarios, 'claims': targets,
             'task_seconds': {str(r['seed']): r['seconds'] for r in results}}
