@@ -27,8 +27,8 @@ class SummaryError(ValueError):
     """A file that is not an experiment summary; the message names the file and the fault."""
 
 
-def _check_claim(claim: object, where: str) -> dict:
-    """One claim, checked for the fields the table reads."""
+def _check_claim(claim: object, where: str) -> None:
+    """Check one claim for the fields the table reads (``SummaryError`` if one is wrong)."""
     if not isinstance(claim, dict) or not isinstance(claim.get('claim'), str):
         raise SummaryError(f'{where}: not a claim (an object with a "claim" text)')
     if claim.get('holds') not in (True, False, None):
@@ -41,7 +41,6 @@ def _check_claim(claim: object, where: str) -> dict:
                            f'numeric or null "p_value"')
     if claim['holds'] is not None and test is None:
         raise SummaryError(f'{where}: a verdict without a test')
-    return claim
 
 
 def load_summary(path: Path) -> dict:
