@@ -13,6 +13,7 @@ from learner_node.experiments import pretraining
 from learner_node.experiments.executors import LOCAL, PoolExecutor, RayExecutor
 from learner_node.experiments.pretraining import (
     PRETRAINED_DIR,
+    code_of,
     pretrained_agent,
     pretraining_key,
     shared_pretraining,
@@ -98,6 +99,17 @@ def test_the_name_tells_apart_whatever_pre_training_depends_on(
     # An edited tree never reads the files of another.
     monkeypatch.setattr(pretraining, 'source_fingerprint', lambda: 'edited')
     assert pretraining_key(SEED, PRETRAIN, AgentConfig(), NORMAL_KICKER) != base
+
+
+def test_comments_docstrings_and_layout_do_not_change_the_code_pre_training_is_keyed_on() -> None:
+    source = 'X = 1\n\n\ndef f(a):\n    return a + X\n'
+    edited = ('"""A module."""\n# a comment\nX = 1\n"""X\'s docstring."""\n\n\n'
+              'def f(a):  # noted\n    """Adds X."""\n    return (a\n            + X)\n')
+    assert code_of(edited) == code_of(source)
+    assert code_of(source.replace('X = 1', 'X = 2')) != code_of(source)
+    assert code_of(source.replace('a + X', 'X + a')) != code_of(source)
+    # A string that is used is code.
+    assert code_of('X = "a"\n') != code_of('X = "b"\n')
 
 
 def test_only_workers_of_this_machine_share_pre_trained_agents() -> None:

@@ -9,9 +9,10 @@ agent as a checkpoint in ``--out``'s ``pretrained/`` directory and the others lo
 and random generator, keeping their own selector (untouched by pre-training) and
 configuration.
 
-A file is named by a hash of everything pre-training depends on, the source code of the
-trainer's packages included (``source_fingerprint``), so an edited tree never reads a file of
-another; a file that cannot be loaded is pre-trained again and replaced. The name starts with
+A file is named by a hash of everything pre-training depends on, the code of the trainer's
+packages included (``source_fingerprint``), so a tree whose code was edited never reads a file of
+another, while an edit of comments, docstrings or layout keeps the files; a file that cannot be
+loaded is pre-trained again and replaced. The name starts with
 the source's own short hash, so a run removes the files of other trees, which it could never
 read (``prune``). Skills replaced by a
 definition that is not one of ``learner_node.skills``' named ones cannot be told apart by their
@@ -20,6 +21,7 @@ data (their conditions are functions), so such a learner is not cached.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import json
 import sys
@@ -82,12 +84,36 @@ def prune(directory: Path) -> int:
     return removed
 
 
+class _WithoutDocstrings(ast.NodeTransformer):
+    """Drops every statement that is a bare string, which computes nothing.
+
+    These are the docstrings of modules, classes and functions, and of the constants and fields
+    after which they stand.
+    """
+
+    def visit_Expr(self, node: ast.Expr) -> ast.Expr | None:
+        if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+            return None
+        return node
+
+
+def code_of(source: str) -> str:
+    """A module's code, without what cannot change what it computes.
+
+    Its syntax tree with the docstrings removed (``ast.dump``: no comments, layout or line
+    numbers).
+    """
+    return ast.dump(_WithoutDocstrings().visit(ast.parse(source)))
+
+
 @cache
 def source_fingerprint() -> str:
-    """SHA-256 of the Python sources of the trainer's packages (sim, world model, learner).
+    """SHA-256 of the code (``code_of``) of the trainer's packages (sim, world model, learner).
 
     The experiments' other modules are left out: what they give pre-training (the seed, the
-    budget, the configuration) is in the name itself, so adding a variant keeps the files.
+    budget, the configuration) is in the name itself, so adding a variant keeps the files. So
+    are comments and docstrings, which an edit of the README's claims often touches: a fresh
+    pre-training of ten seeds costs tens of minutes.
     """
     digest = hashlib.sha256()
     here = Path(__file__).resolve()
@@ -97,7 +123,7 @@ def source_fingerprint() -> str:
             if path.parent == here.parent and path != here:
                 continue
             digest.update(str(path.relative_to(root.parent)).encode())
-            digest.update(path.read_bytes())
+            digest.update(code_of(path.read_text(encoding='utf-8')).encode())
     return digest.hexdigest()
 
 
