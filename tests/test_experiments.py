@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 from learner_node import trainer
-from learner_node.decomposition import handcoded_choice_returns, scenario_stats
+from learner_node.decomposition import _Tally, handcoded_choice_returns, scenario_stats
 from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
@@ -52,6 +52,7 @@ from learner_node.stats import (
 )
 from learner_node.trainer import CSV_FIELDS, play_episode
 from sim_node.world import World
+from worldmodel_node.features import Features
 
 
 def test_mean_interval_is_the_t_interval() -> None:
@@ -154,7 +155,8 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
     assert set(executions) == set(summary['game'])
     assert set(executions['only_shootGoal']) <= {'shootGoal'}
     assert all(set(m) == {'per_episode', 'success_rate', 'cycles_to_success',
-                          'cycles_per_episode', 'stalled_failures', 'timeouts'}
+                          'cycles_per_episode', 'stalled_failures', 'timeouts',
+                          'conceded'}
                for skills in executions.values() for m in skills.values())
 
 
@@ -193,6 +195,20 @@ def test_the_game_under_the_handcoded_choice_tells_how_each_skills_executions_we
     _, learned = handcoded_choice_returns(World(seed=7), agent, ('approachBall',), 20)
     assert set(learned) >= {'approachBall'}
     assert learned['approachBall'].cycles_per_episode > approach.cycles_per_episode
+
+
+def test_an_execution_during_which_the_learner_scores_against_itself_is_counted() -> None:
+    runner = HierarchicalAgent(seed=0).skills['shootAway']
+    tally = _Tally()
+    for against in (0, 1, 1):
+        tally.started += 1
+        runner.reset_progress(Features(goals_against=1))
+        tally.end(runner, 'failure', Features(goals_against=1 + against))
+    assert tally.summary(episodes=3).conceded == pytest.approx(2 / 3)
+    # A score that falls (a restarted source) is no own goal.
+    runner.reset_progress(Features(goals_against=2))
+    tally.end(runner, 'failure', Features(goals_against=0))
+    assert tally.summary(episodes=4).conceded == pytest.approx(2 / 4)
 
 
 def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:
