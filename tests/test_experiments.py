@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 from learner_node import trainer
-from learner_node.decomposition import _Tally, handcoded_choice_returns, scenario_stats
+from learner_node.decomposition import handcoded_choice_returns, scenario_stats
 from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
@@ -52,7 +52,6 @@ from learner_node.stats import (
 )
 from learner_node.trainer import CSV_FIELDS, play_episode
 from sim_node.world import World
-from worldmodel_node.features import Features
 
 
 def test_mean_interval_is_the_t_interval() -> None:
@@ -156,7 +155,7 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
     assert set(executions['only_shootGoal']) <= {'shootGoal'}
     assert all(set(m) == {'per_episode', 'success_rate', 'cycles_to_success',
                           'cycles_per_episode', 'stalled_failures', 'timeouts',
-                          'conceded'}
+                          'own_goals_per_episode'}
                for skills in executions.values() for m in skills.values())
 
 
@@ -197,18 +196,17 @@ def test_the_game_under_the_handcoded_choice_tells_how_each_skills_executions_we
     assert learned['approachBall'].cycles_per_episode > approach.cycles_per_episode
 
 
-def test_an_execution_during_which_the_learner_scores_against_itself_is_counted() -> None:
-    runner = HierarchicalAgent(seed=0).skills['shootAway']
-    tally = _Tally()
-    for against in (0, 1, 1):
-        tally.started += 1
-        runner.reset_progress(Features(goals_against=1))
-        tally.end(runner, 'failure', Features(goals_against=1 + against))
-    assert tally.summary(episodes=3).conceded == pytest.approx(2 / 3)
-    # A score that falls (a restarted source) is no own goal.
-    runner.reset_progress(Features(goals_against=2))
-    tally.end(runner, 'failure', Features(goals_against=0))
-    assert tally.summary(episodes=4).conceded == pytest.approx(2 / 4)
+def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:
+    """Also those of skills whose terms do not end on one (only the two kicks' do)."""
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    world = World(seed=4)
+    learned = [name for name in SKILL_NAMES if name != 'shootAway']
+    _, played = handcoded_choice_returns(world, agent, learned, 40)
+    # The untrained approach pushes the ball into its own goal once in these 40 episodes.
+    assert played['approachBall'].own_goals_per_episode * 40 == pytest.approx(1)
+    assert sum(e.own_goals_per_episode for e in played.values()) * 40 == pytest.approx(
+        world.goals_against)
 
 
 def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:

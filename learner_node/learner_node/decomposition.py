@@ -7,7 +7,7 @@ Two measures, each for learned (greedy, frozen) and hand-coded skills:
   running skill ends (as the SMDP selector chooses): the return per episode, with every skill
   hand-coded, every skill learned, or one learned skill swapped in among hand-coded ones; and
   how each skill's executions went there (``GameExecutions``: how many, how many succeeded,
-  how long they took, how the others failed, in how many the learner scored against itself),
+  how long they took, how the others failed, how many own goals went in while it ran),
   which shows where a gap in the return comes from.
 
 With the choice fixed, a gap between learned and hand-coded returns is the skills' alone: it
@@ -97,9 +97,10 @@ class GameExecutions:
     """Share of the ended executions that failed with the robot stalled."""
     timeouts: float
     """Share of the ended executions that ran out of their cycles."""
-    conceded: float
-    """Share of the ended executions during which the learner scored against itself (an own
-    goal costs about 200: the -100 and the goal that would have followed)."""
+    own_goals_per_episode: float
+    """Goals the learner scored against itself per episode while this skill ran, whether or
+    not its terms end on one (an own goal costs about 200: the -100 and the goal that would
+    have followed)."""
 
 
 class _Tally:
@@ -107,7 +108,7 @@ class _Tally:
 
     def __init__(self) -> None:
         self.started = self.ended = self.stalled = self.timeouts = self.cycles = 0
-        self.conceded = 0
+        self.own_goals = 0
         self.success_cycles: list[int] = []
 
     def end(self, runner: SkillRunner, outcome: str, f: Features) -> None:
@@ -115,7 +116,6 @@ class _Tally:
         p = runner.progress
         self.ended += 1
         self.cycles += p.cycles
-        self.conceded += f.goals_against > p.goals_against
         if outcome == 'success':
             self.success_cycles.append(p.cycles)
         elif p.cycles >= runner.skill.max_cycles:
@@ -130,7 +130,7 @@ class _Tally:
             per_episode=self.started / episodes, success_rate=len(won) / ended,
             cycles_to_success=float(np.mean(won)) if won else None,
             cycles_per_episode=self.cycles / episodes, stalled_failures=self.stalled / ended,
-            timeouts=self.timeouts / ended, conceded=self.conceded / ended)
+            timeouts=self.timeouts / ended, own_goals_per_episode=self.own_goals / episodes)
 
 
 class _ChosenSkill:
@@ -198,6 +198,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
             model = world.step(*command)
             now = (model.goals_for, model.goals_against)
             total += cycle_reward(score, now, STEP_REWARD)
+            tallies[running.runner.skill.name].own_goals += max(0, now[1] - score[1])
             score = now
         if running is not None:
             running.runner.abandon()

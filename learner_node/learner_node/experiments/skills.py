@@ -64,7 +64,7 @@ def _interval(values: list[float | None]) -> dict:
 
 
 EXECUTION_MEASURES = ('per_episode', 'success_rate', 'cycles_to_success', 'cycles_per_episode',
-                      'stalled_failures', 'timeouts', 'conceded')
+                      'stalled_failures', 'timeouts', 'own_goals_per_episode')
 """What ``decomposition.GameExecutions`` reports of each skill's executions in the game."""
 
 
