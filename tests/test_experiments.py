@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from learner_node import trainer
+from learner_node import decomposition, trainer
 from learner_node.decomposition import handcoded_choice_returns, scenario_stats
 from learner_node.experiments import (
     DERIVED,
@@ -207,6 +207,22 @@ def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:
     assert played['approachBall'].own_goals_per_episode * 40 == pytest.approx(1)
     assert sum(e.own_goals_per_episode for e in played.values()) * 40 == pytest.approx(
         world.goals_against)
+
+
+def test_an_episode_whose_first_world_model_is_refused_is_played_on(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The simulator stops the robot for it, as in the graph, before any skill was chosen."""
+    perceive, calls = decomposition.perceive, []
+
+    def refuse_the_first(processor: object, model: object) -> object:
+        calls.append(model)
+        return None if len(calls) == 1 else perceive(processor, model)
+
+    monkeypatch.setattr(decomposition, 'perceive', refuse_the_first)
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    returns, played = handcoded_choice_returns(World(seed=4), agent, (), 2)
+    assert len(returns) == 2 and len(calls) > 2 and sum(e.per_episode for e in played.values())
 
 
 def test_skills_are_pre_trained_even_when_the_game_does_not_learn_them() -> None:

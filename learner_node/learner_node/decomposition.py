@@ -198,7 +198,8 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
             model = world.step(*command)
             now = (model.goals_for, model.goals_against)
             total += cycle_reward(score, now, STEP_REWARD)
-            tallies[running.runner.skill.name].own_goals += max(0, now[1] - score[1])
+            if running is not None:  # None: the episode's first world model was refused
+                tallies[running.runner.skill.name].own_goals += max(0, now[1] - score[1])
             score = now
         if running is not None:
             running.runner.abandon()
