@@ -112,6 +112,17 @@ def test_comments_docstrings_and_layout_do_not_change_the_code_pre_training_is_k
     assert code_of('X = "a"\n') != code_of('X = "b"\n')
 
 
+def test_the_source_fingerprint_is_of_the_code(monkeypatch: pytest.MonkeyPatch) -> None:
+    """It hashes each module's ``code_of``, not its bytes (which change with every docstring)."""
+    real = pretraining.source_fingerprint()
+    monkeypatch.setattr(pretraining, 'code_of', lambda source: '')
+    pretraining.source_fingerprint.cache_clear()
+    try:
+        assert pretraining.source_fingerprint() != real
+    finally:
+        pretraining.source_fingerprint.cache_clear()
+
+
 def test_only_workers_of_this_machine_share_pre_trained_agents() -> None:
     assert PoolExecutor(2).local and RayExecutor(LOCAL).local
     assert not RayExecutor('auto').local and not RayExecutor('head:6379').local
