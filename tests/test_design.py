@@ -91,8 +91,28 @@ def test_a_clearance_into_the_own_goal_never_succeeds() -> None:
                        own_goal_angle=math.pi, ball_vx=1.5)
     assert away.success(cleared, p)
     # It applies only near the own goal: in midfield a clearance is no option.
-    assert not away.applicable(Features(ball_in_fingers=True, own_goal_dist=4.5))
-    assert away.applicable(Features(ball_in_fingers=True, own_goal_dist=1.5))
+    assert not away.applicable(Features(ball_in_fingers=True, own_goal_dist=4.5,
+                                        own_goal_angle=math.pi))
+    assert away.applicable(Features(ball_in_fingers=True, own_goal_dist=1.5,
+                                    own_goal_angle=math.pi))
+
+
+def test_a_clearance_applies_only_with_the_own_goal_behind() -> None:
+    """Facing the own goal a kick is no clearance: turnBall turns round.
+
+    The hand-coded choice with a learned shootAway passes over it to the turn.
+    """
+    away = SKILLS['shootAway']
+    for angle, applies in ((0.0, False), (1.5, False), (-1.5, False), (1.6, True),
+                           (-1.6, True), (math.pi, True)):
+        f = Features(ball_in_fingers=True, ball_visible=True, own_goal_dist=1.5,
+                     own_goal_angle=angle, goal_dist=7.5, goal_angle=angle + math.pi,
+                     goal_left_angle=angle + math.pi + 0.1,
+                     goal_right_angle=angle + math.pi - 0.1)
+        assert away.applicable(f) == applies, angle
+        assert select_skill(f) == 'shootAway'
+        learned = select_skill(f, lambda name, g: name != 'shootAway' or away.applicable(g))
+        assert learned == ('shootAway' if applies else 'turnBall'), angle
 
 
 def test_the_hand_coded_choice_always_has_an_applicable_skill_with_the_ball() -> None:

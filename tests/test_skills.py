@@ -146,9 +146,15 @@ def test_the_wall_ahead_is_the_distance_along_the_heading_to_the_walls() -> None
 @pytest.mark.slow
 @pytest.mark.timeout(600)
 def test_pretrained_skills_beat_their_untrained_selves() -> None:
-    """Pre-trained as ``experiment skills`` seed 0 is (world 0), scored in a world of its own."""
+    """Pre-trained as ``experiment skills`` seed 0 is (world 0), scored in a world of its own.
+
+    The untrained selves are scored by an agent of their own: their executions draw the agent's
+    random ties, so scoring them with the pre-trained one first would change its pre-training
+    with any change to any skill's scenario.
+    """
+    untrained = HierarchicalAgent(seed=0)
+    before = {name: success_rate(World(seed=1000), untrained, name, 100) for name in SKILL_NAMES}
     agent = HierarchicalAgent(seed=0)
-    before = {name: success_rate(World(seed=1000), agent, name, 100) for name in SKILL_NAMES}
     pretrain(agent, World(seed=0), list(SKILL_NAMES), 1000, show=False)
     after = {name: success_rate(World(seed=1000), agent, name, 200) for name in SKILL_NAMES}
     for name in SKILL_NAMES:

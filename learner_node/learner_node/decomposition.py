@@ -167,11 +167,16 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
                              ) -> tuple[np.ndarray, dict[str, GameExecutions]]:
     """Returns per episode with the hand-coded choice and the ``learned`` skills swapped in.
 
-    Also each chosen skill's executions (``GameExecutions``). The agent's skills should be
-    frozen (``freeze``). Rewards are -1 a cycle (the paper's, in which the skills' gap was
-    first measured: not the selector's smaller step, which would shrink every gap) and +-100 a
-    goal.
+    A learned skill is chosen only inside its domain (``Skill.applicable``); where the hand-coded
+    choice falls outside it, the choice passes over it to the next of the hand-coded player's
+    rules (``select_skill``). Also each chosen skill's executions (``GameExecutions``). The
+    agent's skills should be frozen (``freeze``). Rewards are -1 a cycle (the paper's, in which
+    the skills' gap was first measured: not the selector's smaller step, which would shrink
+    every gap) and +-100 a goal.
     """
+    def may_run(name: str, f: Features) -> bool:
+        return name not in learned or agent.skills[name].skill.applicable(f)
+
     returns = []
     tallies: dict[str, _Tally] = defaultdict(_Tally)
     for _ in range(episodes):
@@ -189,7 +194,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
                 if running is not None:
                     tallies[running.runner.skill.name].end(running.runner,
                                                            running.outcome, f)
-                name = select_skill(f)
+                name = select_skill(f, may_run)
                 running = _ChosenSkill(agent.skills[name], name in learned, agent)
                 tallies[name].started += 1
                 command = running.start(f)

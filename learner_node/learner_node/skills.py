@@ -195,6 +195,10 @@ CLEARED_DISTANCE = 3.0
 """shootAway succeeds when the kicked ball is this far from the own goal's centre, metres."""
 DANGER_DISTANCE = 3.0
 """shootAway applies with the ball held this close to the own goal's centre, metres."""
+CLEAR_ARC = PI / 2
+"""shootAway applies with the own goal at least this far off the heading, radians: there any
+kick takes the ball farther from it. Facing the own goal, a kick is no clearance; turning round
+with the ball is turnBall's (README, "shootAway clears with the own goal behind")."""
 SHOOT_DISTANCE = 4.0
 """shootGoal applies with the ball held this close to the goal's centre, metres (beyond it a
 normal kick dies before the goal line)."""
@@ -282,6 +286,12 @@ def _approach_failed(f: Features, p: Progress) -> bool:
     choice is made again with the ball in the fingers, and the approach learns to arrive slower.
     """
     return _lost_or_stalled(f, p) or (f.ball_in_fingers and f.v > HANDOVER_SPEED)
+
+
+def _in_clearing_domain(f: Features) -> bool:
+    """The ball held in danger near the own goal, with the own goal behind."""
+    return (f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE
+            and abs(f.own_goal_angle) >= CLEAR_ARC)
 
 
 def _in_dribble_domain(f: Features) -> bool:
@@ -388,7 +398,7 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('shootAway', (Dimension('own_goal_angle', -PI, PI, 12, wrap=True),
                         Dimension('own_goal_dist', 0.0, DANGER_DISTANCE, 6)),
           v_levels=(0.0, 0.1), omega_levels=(-0.22, -0.1, 0.0, 0.1, 0.22), kick=True,
-          applicable=lambda f: f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE,
+          applicable=_in_clearing_domain,
           success=_cleared,
           failure=_clearance_failed,
           scenario='shootAway', max_cycles=120, kick_ends_choice=True),

@@ -106,19 +106,29 @@ SKILLS: dict[str, Callable[[Features, RobotConfig], Action]] = {
 """The hand-coded skills by the paper's names."""
 
 
-def select_skill(f: Features) -> str:
-    """The hand-coded player's choice of skill in a situation."""
-    if f.stalled:
+def select_skill(f: Features, applies: Callable[[str, Features], bool] | None = None) -> str:
+    """The hand-coded player's choice of skill in a situation.
+
+    ``applies(name, f)`` says whether a skill may be chosen there (None, the hand-coded
+    player's own choice: every skill). A rule whose skill may not is passed over and the next
+    rule decides; dribbleBall, the last, is chosen when no other is.
+    """
+
+    def ok(name: str) -> bool:
+        return applies is None or applies(name, f)
+
+    if f.stalled and ok('freeFromStall'):
         return 'freeFromStall'
-    if not (f.ball_visible or f.ball_remembered):
+    if not (f.ball_visible or f.ball_remembered) and ok('searchBall'):
         return 'searchBall'
-    if not f.ball_in_fingers:
+    if not f.ball_in_fingers and ok('approachBall'):
         return 'approachBall'
-    if f.own_goal_dist < 2.0:
+    if f.own_goal_dist < 2.0 and ok('shootAway'):
         return 'shootAway'
-    if f.goal_dist < SHOOT_DISTANCE and f.goal_right_angle < 0.0 < f.goal_left_angle:
+    if (f.goal_dist < SHOOT_DISTANCE and f.goal_right_angle < 0.0 < f.goal_left_angle
+            and ok('shootGoal')):
         return 'shootGoal'
-    if abs(aim_angle(f)) > math.radians(20.0):
+    if abs(aim_angle(f)) > math.radians(20.0) and ok('turnBall'):
         return 'turnBall'
     return 'dribbleBall'
 

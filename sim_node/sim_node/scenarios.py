@@ -327,8 +327,17 @@ def _shot(world: World, speed: tuple[float, float]) -> None:
 
 
 def shoot_away(world: World) -> None:
-    """Ball between the fingers near the own goal, any heading: clear it."""
-    _ball_with_learner(world, (-4.2, -2.8), lambda x, y: _uniform(world, -math.pi, math.pi))
+    """Ball between the fingers near the own goal, the own goal behind: clear it.
+
+    The heading is within 90 degrees of straight away from the own goal's centre, where a kick
+    takes the ball farther from it (the learned clearance's domain). Turning round from facing
+    the own goal is turnBall's.
+    """
+    def heading(x: float, y: float) -> float:
+        away = math.atan2(y, x + world.config.field.half_length)
+        return away + _uniform(world, -math.pi / 2, math.pi / 2)
+
+    _ball_with_learner(world, (-4.2, -2.8), heading)
 
 
 def free_from_stall(world: World) -> None:
