@@ -52,6 +52,7 @@ from learner_node.stats import (
 )
 from learner_node.trainer import CSV_FIELDS, play_episode
 from sim_node.world import World
+from worldmodel_node.features import Features
 
 
 def test_mean_interval_is_the_t_interval() -> None:
@@ -207,6 +208,27 @@ def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:
     assert played['approachBall'].own_goals_per_episode * 40 == pytest.approx(1)
     assert sum(e.own_goals_per_episode for e in played.values()) * 40 == pytest.approx(
         world.goals_against)
+
+
+def test_a_learned_skill_is_chosen_only_inside_its_domain(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the hand-coded player would clear facing its own goal, a learned turnBall turns."""
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    runner, starts = agent.skills['shootAway'], []
+    start = runner.start
+
+    def recorded(f: Features) -> object:
+        starts.append(f)
+        return start(f)
+
+    monkeypatch.setattr(runner, 'start', recorded)
+    _, played = handcoded_choice_returns(World(seed=4), agent, ('shootAway',), 40)
+    assert starts and all(runner.skill.applicable(f) for f in starts)
+    # The hand-coded clearance runs six times as often (1.05 an episode against 0.175): there
+    # the own goal was ahead, and turnBall took over.
+    _, handcoded = handcoded_choice_returns(World(seed=4), agent, (), 40)
+    assert handcoded['shootAway'].per_episode > played['shootAway'].per_episode
 
 
 def test_an_episode_whose_first_world_model_is_refused_is_played_on(

@@ -27,20 +27,20 @@ from sim_node.world import World
 from worldmodel_node.features import Features
 
 # Measured (experiment skills, seeds 0-9, 100 greedy executions after 1000 pre-training
-# executions, 16000 for shootGoal, 3000 for approachBall; 2026-12-23, approachBall seeing its
-# reach time): approachBall 1.00, searchBall 0.99, turnBall 0.98, dribbleBall 0.98, shootGoal
-# 0.73 handed the ball under way, shootAway 0.50, freeFromStall 1.00. This test's seed 0,
-# judged in world 1000: approachBall 1.00 (0.51 untrained), turnBall 0.925, shootGoal 0.91
-# (0.26), shootAway 0.53 (0.44). Deterministic for the seed.
+# executions, 16000 for shootGoal, 3000 for approachBall; 2026-12-24, shootAway clearing with
+# the own goal behind): approachBall 0.99, searchBall 0.98, turnBall 0.98, dribbleBall 0.99,
+# shootGoal 0.81 handed the ball under way, shootAway 0.75, freeFromStall 1.00. This test's
+# seed 0, judged in world 1000 (untrained in brackets): approachBall 0.99 (0.51), turnBall 1.00
+# (0.00), shootGoal 0.88 (0.28), shootAway 0.71 (0.78). Deterministic for the seed.
 THRESHOLDS = {'approachBall': 0.9, 'searchBall': 0.9, 'turnBall': 0.9, 'dribbleBall': 0.85,
-              'shootGoal': 0.6, 'shootAway': 0.4, 'freeFromStall': 0.9}
+              'shootGoal': 0.6, 'shootAway': 0.6, 'freeFromStall': 0.9}
 """dribbleBall's is lower since its goal is a shot position (aimed, not only in range)."""
 MARGIN = {'shootGoal': 0.15, 'shootAway': -0.1}
-"""How much better than untrained a skill must be; 0.3 where not listed. shootAway, as a
-clearance that must end far from the own goal and not rolling back, does not improve with
-pre-training yet (seed 0: 0.44 untrained, 0.53 after; the hand-coded clearance 0.74): an open
-defect, stated in the README, held here only against collapsing (its floor, and no more than
-0.1 below its untrained self, since the two measures differ by the noise alone)."""
+"""How much better than untrained a skill must be; 0.3 where not listed. shootAway does not
+improve with pre-training in its scenario: with the own goal behind, kicking at once is nearly
+the whole clearance, and the untrained skill's tied random actions kick within a cycle or two
+(seed 0: 0.78 untrained, 0.71 after; the hand-coded clearance 0.81 over ten seeds). It is held
+here against collapsing: its floor, and no more than 0.1 below its untrained self."""
 
 
 def test_every_skill_is_defined_completely() -> None:
