@@ -204,8 +204,8 @@ def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:
     world = World(seed=4)
     learned = [name for name in SKILL_NAMES if name != 'shootAway']
     _, played = handcoded_choice_returns(world, agent, learned, 40)
-    # The untrained approach pushes the ball into its own goal once in these 40 episodes.
-    assert played['approachBall'].own_goals_per_episode * 40 == pytest.approx(1)
+    # The untrained turn carries the ball into its own goal once in these 40 episodes.
+    assert played['turnBall'].own_goals_per_episode * 40 == pytest.approx(1)
     assert sum(e.own_goals_per_episode for e in played.values()) * 40 == pytest.approx(
         world.goals_against)
 
@@ -229,6 +229,24 @@ def test_a_learned_skill_is_chosen_only_inside_its_domain(
     # the own goal was ahead, and turnBall took over.
     _, handcoded = handcoded_choice_returns(World(seed=4), agent, (), 40)
     assert handcoded['shootAway'].per_episode > played['shootAway'].per_episode
+
+
+def test_no_skill_starts_on_an_episodes_last_world_model(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Its start would be counted as an execution that never ran a cycle."""
+    world, started = World(seed=4), []
+    start = decomposition._ChosenSkill.start
+
+    def recorded(self: object, f: Features) -> object:
+        started.append(world.done)
+        return start(self, f)
+
+    monkeypatch.setattr(decomposition._ChosenSkill, 'start', recorded)
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    _, played = handcoded_choice_returns(world, agent, (), 20)
+    assert started and all(done is None for done in started)
+    assert sum(e.per_episode for e in played.values()) * 20 == len(started)
 
 
 def test_an_episode_whose_first_world_model_is_refused_is_played_on(

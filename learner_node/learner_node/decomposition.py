@@ -194,10 +194,12 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
                 if running is not None:
                     tallies[running.runner.skill.name].end(running.runner,
                                                            running.outcome, f)
-                name = select_skill(f, may_run)
-                running = _ChosenSkill(agent.skills[name], name in learned, agent)
-                tallies[name].started += 1
-                command = running.start(f)
+                    running = None
+                if world.done is None:  # none starts on the episode's last world model
+                    name = select_skill(f, may_run)
+                    running = _ChosenSkill(agent.skills[name], name in learned, agent)
+                    tallies[name].started += 1
+                    command = running.start(f)
             if world.done is not None:
                 break
             model = world.step(*command)
