@@ -401,7 +401,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         if name == 'shootAway':  # the own goal behind: the learned clearance's domain
             rx, ry, heading = world.learner.pose
             away = math.atan2(ry, rx + f.half_length)
-            assert abs(math.remainder(heading - away, math.tau)) <= math.pi / 2
+            assert abs(wrap_angle(heading - away)) <= math.pi / 2
 
 
 def test_a_robot_carrying_the_ball_loses_it_braking_and_keeps_it_driving_on() -> None:
