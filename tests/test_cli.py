@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import os
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -182,3 +184,30 @@ def test_unknown_verbs_and_options_are_refused_by_argparse() -> None:
     assert "invalid choice: 'bw'" in unknown.stderr and "'echo'" in unknown.stderr
     option = ros2('service', 'call', '/x', 'std_srvs/srv/Empty', '--timeout', '1')
     assert option.returncode == 2 and 'unrecognized arguments: --timeout' in option.stderr
+
+
+BOUNDED = """
+import ctypes, sys, time
+from soccer_ros2cli.api.graph import bounded_teardown
+print('the output', end='')
+with bounded_teardown(1.0):
+    {body}
+sys.exit(0)
+"""
+
+
+@pytest.mark.parametrize('body, hangs', [
+    # libc's sleep through PyDLL keeps the GIL, as a hanging rcl_node_fini does.
+    ('ctypes.PyDLL(None).sleep(60)', True),
+    ('time.sleep(0.1)', False)])
+def test_a_hung_teardown_ends_the_verb_with_its_output(body: str, hangs: bool) -> None:
+    started = time.monotonic()
+    result = subprocess.run([sys.executable, '-c', BOUNDED.format(body=body)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.stdout == 'the output'
+    if hangs:
+        assert result.returncode == 1
+        assert 'Timeout' in result.stderr
+        assert time.monotonic() - started < 30
+    else:
+        assert (result.returncode, result.stderr) == (0, '')

@@ -26,3 +26,7 @@ TRUNCATE_LENGTH = 128
 ``DEFAULT_TRUNCATE_LENGTH``)."""
 ECHO_QOS_PROFILE = 'sensor_data'
 """The QoS preset ``topic echo`` starts from before matching the publishers (ros2topic)."""
+TEARDOWN_TIMEOUT = 15.0
+"""How long a verb's hidden node may take to be destroyed before the verb ends with exit status
+1 and its stacks on stderr, seconds (the real tool waits for ever). It takes milliseconds; the
+middleware has been seen to hang there (ros2/rclpy#1453)."""

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import os
+import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -19,6 +21,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
+from soccer_ros2cli.api.defaults import TEARDOWN_TIMEOUT
 from soccer_ros2cli.api.errors import CliError
 
 
@@ -127,7 +130,7 @@ def cli_node(use_sim_time: bool = False) -> Iterator[CliNode]:
     """A hidden node in a context of its own, destroyed and shut down on leaving.
 
     It offers no services (no parameter or type-description services), so that it adds
-    nothing to what the verbs list.
+    nothing to what the verbs list. Its teardown is bounded (``TEARDOWN_TIMEOUT``).
     """
     context = Context()
     rclpy.init(args=[], context=context)
@@ -141,8 +144,27 @@ def cli_node(use_sim_time: bool = False) -> Iterator[CliNode]:
         yield CliNode(node, executor)
     finally:
         executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        with bounded_teardown():
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+
+
+@contextmanager
+def bounded_teardown(timeout: float = TEARDOWN_TIMEOUT) -> Iterator[None]:
+    """A DDS teardown that, if it hangs for ``timeout`` seconds, ends the process (status 1).
+
+    rclpy's node teardown can hang in the middleware for ever holding the GIL (ros2/rclpy#1453,
+    seen once here in ``rcl_node_fini``), where no Python thread or signal handler could end it;
+    faulthandler's watchdog is a C thread that needs no GIL, and prints every thread's stack to
+    stderr before it exits. The verb's output is flushed first, so that none of it is lost.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    faulthandler.dump_traceback_later(timeout, exit=True)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
 
 
 def absolute_name(name: str) -> str:
