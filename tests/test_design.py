@@ -21,14 +21,15 @@ from learner_node.hierarchy import (
     cycle_reward,
 )
 from learner_node.linear import LearningParams, SmdpQLambda
-from learner_node.skills import SKILLS, Progress
+from learner_node.skills import CLEAR_ARC, SHOOT_AWAY_FACING_ANYWHERE, SKILLS, Progress
 from learner_node.tilecoding import TileCoder, TileGroups
 from learner_node.trainer import HeadlessGame
 from sim_node.config import CYCLE_DT
 from sim_node.handcoded import select_skill
-from sim_node.scenarios import SCENARIOS
+from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.features import Features
+from worldmodel_node.geometry import wrap_angle
 from worldmodel_node.processing import WorldStateData
 
 
@@ -113,6 +114,21 @@ def test_a_clearance_applies_only_with_the_own_goal_behind() -> None:
         assert select_skill(f) == 'shootAway'
         learned = select_skill(f, lambda name, g: name != 'shootAway' or away.applicable(g))
         assert learned == ('shootAway' if applies else 'turnBall'), angle
+        assert SHOOT_AWAY_FACING_ANYWHERE.applicable(f)  # the ablation's design before
+
+
+def test_the_old_clearance_scenario_faces_anywhere_with_the_same_draws() -> None:
+    """The ablation's old clearance starts where the sound one does, at any heading."""
+    old, new = World(seed=3), World(seed=3)
+    facing_own_goal = 0
+    for _ in range(60):
+        reset(old, 'shootAwayFacingAnywhere')
+        reset(new, 'shootAway')
+        assert old.learner.pose[:2] == new.learner.pose[:2]
+        x, y, heading = old.learner.pose
+        own_goal = math.atan2(-y, -old.config.field.half_length - x)
+        facing_own_goal += abs(wrap_angle(own_goal - heading)) < CLEAR_ARC
+    assert 10 < facing_own_goal < 50
 
 
 def test_the_hand_coded_choice_always_has_an_applicable_skill_with_the_ball() -> None:

@@ -396,7 +396,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         if name in {'approachBall', 'approachBallNearKeeper', 'approachBallLoose'}:
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
-                    'shootAway'}:
+                    'shootAway', 'shootAwayFacingAnywhere'}:
             assert model.ball_in_fingers
         if name == 'shootAway':  # the own goal behind: the learned clearance's domain
             rx, ry, heading = world.learner.pose

@@ -500,6 +500,13 @@ SHOOT_AT_REST = replace(SKILLS['shootGoal'], dims=_SHOT_AIM, v_levels=(0.0,),
 (4x the budget). Handed the ball under way it brakes, and a robot braking from 0.4 m/s or more
 loses the ball (README, "Why shootGoal's game learning cost"). The ablation's
 ``shoot_at_rest`` plays it."""
+SHOOT_AWAY_FACING_ANYWHERE = replace(
+    SKILLS['shootAway'],
+    applicable=lambda f: f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE,
+    scenario='shootAwayFacingAnywhere')
+"""shootAway before it needed the own goal behind: it applied with the ball held in danger at
+any heading, pre-trained from any heading, and kicked facing its own goal (README, "Why the
+learned skills missed together"). The ablation's ``clear_facing_anywhere`` plays it."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

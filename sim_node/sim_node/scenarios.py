@@ -340,6 +340,11 @@ def shoot_away(world: World) -> None:
     _ball_with_learner(world, (-4.2, -2.8), heading)
 
 
+def shoot_away_facing_anywhere(world: World) -> None:
+    """The old scenario of shootAway, any heading (the ablation's ``clear_facing_anywhere``)."""
+    _ball_with_learner(world, (-4.2, -2.8), lambda x, y: _uniform(world, -math.pi, math.pi))
+
+
 def free_from_stall(world: World) -> None:
     """The learner pressed against a side wall, facing it."""
     f, rc = world.config.field, world.config.robot
@@ -400,6 +405,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('shootGoalUnderWay', 'shoot past a static goalkeeper, handed the ball under way',
              15.0, shoot_goal_under_way),
     Scenario('shootAway', 'clear the ball away from the own goal', 15.0, shoot_away),
+    Scenario('shootAwayFacingAnywhere', 'clear the ball away from the own goal, facing '
+             'anywhere (the old scenario)', 15.0, shoot_away_facing_anywhere),
     Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),
     Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
     Scenario('handcoded', 'game against the hand-coded player', 60.0, handcoded_game),

@@ -34,6 +34,7 @@ from learner_node.skills import (
     APPROACH_WHILE_STALLED,
     DRIBBLE_TO_RANGE,
     SHOOT_AT_REST,
+    SHOOT_AWAY_FACING_ANYWHERE,
     SKILL_NAMES,
     TURN_DRIVES_ON,
     TURN_SEES_WALL,
@@ -238,6 +239,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'paper_step_reward': Setting('goalkeeper', AgentConfig(selection_step_reward=-1.0)),
         'old_selector': Setting('goalkeeper', AgentConfig(
             selector_groups=None, bootstrap_timeouts=False, selection_step_reward=-1.0)),
+        'clear_facing_anywhere': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('shootAway', SHOOT_AWAY_FACING_ANYWHERE),))),
         'dribble_to_range': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('dribbleBall', DRIBBLE_TO_RANGE),))),
         'approach_while_stalled': Setting('goalkeeper', AgentConfig(
