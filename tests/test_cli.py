@@ -13,6 +13,7 @@ import pytest
 from conftest import ROS2
 
 from soccer_interfaces.msg import Command, LearnerStatus, Opponent, WorldModel
+from soccer_ros2cli.api.graph import bounded_teardown
 from soccer_ros2cli.api.message import MessageError, fill, import_type, parse_values, to_yaml
 from soccer_ros2cli.main import build_parser, commands, main
 
@@ -211,3 +212,11 @@ def test_a_hung_teardown_ends_the_verb_with_its_output(body: str, hangs: bool) -
         assert time.monotonic() - started < 30
     else:
         assert (result.returncode, result.stderr) == (0, '')
+
+
+def test_a_bounded_teardown_works_where_stderr_is_captured_in_memory(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """In-process callers (the bench, the tests) replace sys.stderr with one without a file."""
+    with bounded_teardown(30.0):
+        print('inside')
+    assert capsys.readouterr().out == 'inside\n'

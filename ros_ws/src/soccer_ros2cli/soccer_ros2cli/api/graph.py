@@ -9,6 +9,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from typing import TextIO
 
 import rclpy
 from rclpy.context import Context
@@ -157,14 +158,31 @@ def bounded_teardown(timeout: float = TEARDOWN_TIMEOUT) -> Iterator[None]:
     seen once here in ``rcl_node_fini``), where no Python thread or signal handler could end it;
     faulthandler's watchdog is a C thread that needs no GIL, and prints every thread's stack to
     stderr before it exits. The verb's output is flushed first, so that none of it is lost.
+    Where stderr has no file descriptor (captured in memory, as by pytest's ``capsys``) the
+    process's own stderr takes the stacks; where neither has one, the teardown is not bounded.
     """
     sys.stdout.flush()
     sys.stderr.flush()
-    faulthandler.dump_traceback_later(timeout, exit=True)
+    stacks = _with_descriptor(sys.stderr, sys.__stderr__)
+    if stacks is None:
+        yield
+        return
+    faulthandler.dump_traceback_later(timeout, exit=True, file=stacks)
     try:
         yield
     finally:
         faulthandler.cancel_dump_traceback_later()
+
+
+def _with_descriptor(*streams: TextIO | None) -> TextIO | None:
+    """The first stream that has a file descriptor (faulthandler writes to one), or None."""
+    for stream in streams:
+        try:
+            if stream is not None and stream.fileno() >= 0:
+                return stream
+        except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is both
+            continue
+    return None
 
 
 def absolute_name(name: str) -> str:
