@@ -288,10 +288,14 @@ def _approach_failed(f: Features, p: Progress) -> bool:
     return _lost_or_stalled(f, p) or (f.ball_in_fingers and f.v > HANDOVER_SPEED)
 
 
+def _in_danger(f: Features) -> bool:
+    """The ball held near the own goal, at any heading."""
+    return f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE
+
+
 def _in_clearing_domain(f: Features) -> bool:
     """The ball held in danger near the own goal, with the own goal behind."""
-    return (f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE
-            and abs(f.own_goal_angle) >= CLEAR_ARC)
+    return _in_danger(f) and abs(f.own_goal_angle) >= CLEAR_ARC
 
 
 def _in_dribble_domain(f: Features) -> bool:
@@ -502,8 +506,7 @@ loses the ball (README, "Why shootGoal's game learning cost"). The ablation's
 ``shoot_at_rest`` plays it."""
 SHOOT_AWAY_FACING_ANYWHERE = replace(
     SKILLS['shootAway'],
-    applicable=lambda f: f.ball_in_fingers and f.own_goal_dist < DANGER_DISTANCE,
-    scenario='shootAwayFacingAnywhere')
+    applicable=_in_danger, scenario='shootAwayFacingAnywhere')
 """shootAway before it needed the own goal behind: it applied with the ball held in danger at
 any heading, pre-trained from any heading, and kicked facing its own goal (README, "Why the
 learned skills missed together"). The ablation's ``clear_facing_anywhere`` plays it."""

@@ -326,6 +326,10 @@ def _shot(world: World, speed: tuple[float, float]) -> None:
     raise RuntimeError('shootGoal: no placement clear of the goalkeeper')
 
 
+CLEARANCE_X = (-4.2, -2.8)
+"""Where shootAway's scenarios start (field x, m): 0.3 to 1.7 m in front of the own goal."""
+
+
 def shoot_away(world: World) -> None:
     """Ball between the fingers near the own goal, the own goal behind: clear it.
 
@@ -337,12 +341,12 @@ def shoot_away(world: World) -> None:
         away = math.atan2(y, x + world.config.field.half_length)
         return away + _uniform(world, -math.pi / 2, math.pi / 2)
 
-    _ball_with_learner(world, (-4.2, -2.8), heading)
+    _ball_with_learner(world, CLEARANCE_X, heading)
 
 
 def shoot_away_facing_anywhere(world: World) -> None:
     """The old scenario of shootAway, any heading (the ablation's ``clear_facing_anywhere``)."""
-    _ball_with_learner(world, (-4.2, -2.8), lambda x, y: _uniform(world, -math.pi, math.pi))
+    _ball_with_learner(world, CLEARANCE_X, lambda x, y: _uniform(world, -math.pi, math.pi))
 
 
 def free_from_stall(world: World) -> None:
