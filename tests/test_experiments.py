@@ -15,8 +15,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from learner_node import decomposition, trainer
-from learner_node.decomposition import handcoded_choice_returns, scenario_stats
+from learner_node import trainer
 from learner_node.experiments import (
     DERIVED,
     EXPERIMENTS,
@@ -26,6 +25,7 @@ from learner_node.experiments import (
     Table,
     Task,
     chosen_variants,
+    decomposition,
     freeze,
     handcoded_episode,
     pretrained,
@@ -36,6 +36,7 @@ from learner_node.experiments import (
     summarise_table1,
 )
 from learner_node.experiments.claims import demo_window, selector_calibration, summarise_demo
+from learner_node.experiments.decomposition import handcoded_choice_returns, scenario_stats
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills

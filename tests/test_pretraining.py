@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from learner_node.decomposition import measure
 from learner_node.experiments import pretraining
+from learner_node.experiments.decomposition import measure
 from learner_node.experiments.executors import LOCAL, PoolExecutor, RayExecutor
 from learner_node.experiments.pretraining import (
     PRETRAINED_DIR,

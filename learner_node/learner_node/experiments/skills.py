@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from learner_node.decomposition import measure
+from learner_node.experiments.decomposition import measure
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
 from learner_node.experiments.pretraining import shared_pretraining
 from learner_node.experiments.runner import run_jobs
