@@ -6,13 +6,18 @@ import csv
 import io
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
+import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import wait_until
 from PIL import Image
 
 from learner_node import trainer
@@ -53,6 +58,7 @@ from learner_node.stats import (
 )
 from learner_node.trainer import CSV_FIELDS, play_episode
 from sim_node.world import World
+from soccer_bringup.processes import Child
 from worldmodel_node.features import Features
 
 
@@ -553,3 +559,39 @@ def test_the_selectors_calibration_is_per_choice_within_a_seed_then_over_seeds()
     received = np.array([[4.0, 2.0], [1.0, 3.0]])
     assert selector_calibration(choices, chosen, received) == {
         'chosen_value': 3.5, 'received': 1.25, 'choices_per_episode': 2.0}
+
+
+def _group_members(pgid: int) -> list[int]:
+    """Live (not zombie) processes of a process group, from /proc."""
+    members = []
+    for stat in Path('/proc').glob('[0-9]*/stat'):
+        try:
+            fields = stat.read_text().rsplit(')', 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        if int(fields[2]) == pgid and fields[0] != 'Z':
+            members.append(int(stat.parent.name))
+    return members
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['sigterm', 'sigint'])
+def test_a_stopped_experiment_ends_its_workers_with_it(spawn: Callable[..., Child], sig: int,
+                                                       tmp_path: Path) -> None:
+    # Before, SIGTERM killed the driver alone and its pool workers played their tasks on,
+    # orphans, for as long as a task takes (fig2's: tens of minutes).
+    run = spawn('experiment', sys.executable, '-m', 'learner_node.experiments.cli', 'fig1',
+                '--seeds', '2', '--episodes', '5000', '--pretrain', '3', '--workers', '2',
+                '--out', str(tmp_path))
+    pgid = run.process.pid
+    # The driver, the forkserver, the resource tracker and both workers; then the workers'
+    # start-up (a stop in the middle of a worker's fork can leave the forkserver a traceback).
+    assert wait_until(lambda: len(_group_members(pgid)) >= 5, timeout=120), run.output()
+    time.sleep(2.0)
+    os.kill(run.process.pid, sig)  # the driver alone, as `kill` or a scheduler sends it
+    run.process.wait(timeout=60)
+    assert run.poll() == 130, run.output()
+    assert wait_until(lambda: not _group_members(pgid), timeout=30), _group_members(pgid)
+    text = run.output()
+    assert 'experiment: stopped; the tasks that finished are kept in' in text
+    assert 'Traceback' not in text, text
+    assert json.loads((tmp_path / 'fig1' / 'run.json').read_text())['seeds'] == 2

@@ -1,16 +1,27 @@
-"""The headless trainer's command line: pre-training, games, CSV, checkpoints, bad arguments."""
+"""The headless trainer: its command line (pre-training, games, CSV, checkpoints, stopping).
+
+Bad arguments and checkpoints are refused.
+"""
 
 from __future__ import annotations
 
 import csv
+import os
 import re
+import signal
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
 
-from conftest import ROS2
+from conftest import ROS2, wait_until
 
+from learner_node import trainer
+from learner_node.checkpoint import load
+from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILLS
 from learner_node.trainer import CSV_FIELDS
+from sim_node.world import World
+from soccer_bringup.processes import Child
 
 
 def train(*args: str) -> subprocess.CompletedProcess:
@@ -61,3 +72,41 @@ def test_bad_arguments_and_checkpoints_are_refused(tmp_path: Path) -> None:
     result = train('--episodes', '1', '--checkpoint', str(broken))
     assert result.returncode == 1 and str(broken) in result.stderr
     assert broken.read_bytes() == b'not a checkpoint'  # nothing overwritten
+
+
+def test_a_stopped_trainer_saves_what_it_learned(spawn: Callable[..., Child],
+                                                 tmp_path: Path) -> None:
+    # Ctrl-C or SIGTERM used to end it where it was: every episode since the last
+    # --checkpoint-every was lost, or half a weight update saved.
+    checkpoint, out = tmp_path / 'learner.npz', tmp_path / 'out'
+    run = spawn('train', ROS2, 'run', 'learner_node', 'train', '--quiet', '--episodes',
+                '100000', '--checkpoint-every', '0', '--checkpoint', str(checkpoint),
+                '--out', str(out))
+    assert wait_until((out / 'episodes.csv').is_file, timeout=180), run.output()
+    os.kill(run.process.pid, signal.SIGTERM)
+    run.process.wait(timeout=60)
+    assert run.poll() == 130, run.output()
+    assert 'train: stopped before the end, as asked' in run.output()
+    episodes = int(re.search(rf'saved {re.escape(str(checkpoint))} \(episode (\d+)\)',
+                             run.output())[1])
+    rows = list(csv.reader((out / 'episodes.csv').open()))[1:]
+    assert len(rows) == episodes >= 50  # every episode played is in the CSV and the checkpoint
+    agent = HierarchicalAgent(AgentConfig())
+    load(agent, checkpoint)
+    assert agent.episodes == episodes
+
+
+def test_train_and_pretrain_stop_between_two_steps() -> None:
+    agent, world = HierarchicalAgent(AgentConfig(), seed=1), World(seed=1)
+    asked = []
+
+    def after(n: int) -> Callable[[], bool]:
+        asked.clear()
+        return lambda: asked.append(1) or len(asked) > n
+
+    assert len(trainer.train(agent, world, 'goalkeeper', 10, stop=after(3))) == 3
+    assert agent.episodes == 3
+    rates = trainer.pretrain(agent, world, ['searchBall', 'turnBall'], 50, show=False,
+                             stop=after(5))
+    assert list(rates) == ['searchBall']  # stopped within it, turnBall not begun
+    assert rates['searchBall'].judged + rates['searchBall'].cut == 4

@@ -4,7 +4,9 @@
 switched off, and writes one CSV row per episode; ``--skill NAME`` pre-trains one skill in its
 own scenario and ``--skill all`` pre-trains every skill, one after the other. ``--checkpoint``
 loads the learner from a file when it exists and saves it there at the end (and every
-``--checkpoint-every`` episodes). The graph's learner node runs the same objects.
+``--checkpoint-every`` episodes). Ctrl-C or SIGTERM stops it after the running episode (or
+pre-training execution) and saves what it learned; the exit status is then 130. The graph's
+learner node runs the same objects.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from learner_node.driver import DriverCommand, EpisodeSummary, LearnerDriver
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.progress import ProgressBar
 from learner_node.skills import SKILL_NAMES, SKILLS
+from learner_node.stop import INTERRUPTED, StopRequest
 from sim_node.scenarios import SCENARIOS, reset
 from sim_node.world import World
 from worldmodel_node.atomic import atomic_path
@@ -211,11 +214,17 @@ def write_csv(path: Path, rows: list[list]) -> None:
 
 def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
           on_episode: Callable[[EpisodeSummary], None] | None = None,
-          episode_timeout: float | None = None) -> list[EpisodeSummary]:
-    """Play episodes of a scenario one after the other; the summaries in order."""
+          episode_timeout: float | None = None,
+          stop: Callable[[], bool] | None = None) -> list[EpisodeSummary]:
+    """Play episodes of a scenario one after the other; the summaries in order.
+
+    ``stop``, asked before each episode, ends the run early between two episodes.
+    """
     game = HeadlessGame(world, agent, scenario, episode_timeout)
     results = []
     for _ in range(episodes):
+        if stop is not None and stop():
+            break
         summary = game.play(1)[0]
         results.append(summary)
         if on_episode is not None:
@@ -244,17 +253,23 @@ class SuccessRate:
 
 
 def pretrain(agent: HierarchicalAgent, world: World, names: list[str], executions: int,
-             show: bool = True) -> dict[str, SuccessRate]:
+             show: bool = True,
+             stop: Callable[[], bool] | None = None) -> dict[str, SuccessRate]:
     """Pre-train skills alone in their scenarios; each skill's success over its last 100.
 
-    ``executions`` per skill, times the skill's ``pretrain_factor``.
+    ``executions`` per skill, times the skill's ``pretrain_factor``. ``stop``, asked before
+    each execution, ends it early between two executions (the skills not begun are left out).
     """
     rates = {}
     for name in names:
+        if stop is not None and stop():
+            break
         budget = executions * agent.skills[name].skill.pretrain_factor
         bar = ProgressBar(budget, f'{name:13s}', show, unit=' executions')
         recent: deque[str] = deque(maxlen=RATE_WINDOW)
         for i in range(budget):
+            if stop is not None and stop():
+                break
             recent.append(run_skill(world, agent, name))
             judged = len(recent) - recent.count('cut')
             rate = recent.count('success') / max(1, judged)
@@ -323,9 +338,28 @@ def main(argv: list[str] | None = None) -> int:
         for coder in coders.values():
             coder.track_collisions()
 
+    with StopRequest() as stop:  # a signal during the run or the save ends it after them
+        _run(args, agent, world, stop)
+        if args.checkpoint is not None:
+            save(agent, args.checkpoint)
+            print(f'train: saved {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
+    if args.collisions:
+        for name, coder in coders.items():
+            print(f'{name}: {coder.tiles_seen():,} tiles seen in a table of {coder.size:,}, '
+                  f'hash collision rate {100 * coder.collision_rate():.1f} %')
+    if stop.requested:
+        print('train: stopped before the end, as asked (the learning so far is kept)',
+              file=sys.stderr)
+        return INTERRUPTED
+    return 0
+
+
+def _run(args: argparse.Namespace, agent: HierarchicalAgent, world: World,
+         stop: StopRequest) -> None:
+    """Pre-train (``--skill``) or play the game's episodes, until done or ``stop``."""
     if args.skill:
         names = list(SKILL_NAMES) if args.skill == 'all' else [args.skill]
-        rates = pretrain(agent, world, names, args.episodes, show=not args.quiet)
+        rates = pretrain(agent, world, names, args.episodes, show=not args.quiet, stop=stop)
         for name, rate in rates.items():
             print(f'{name}: success {rate}')
     else:
@@ -344,20 +378,13 @@ def main(argv: list[str] | None = None) -> int:
             if args.out is not None and len(rows) % 50 == 0:
                 write_csv(args.out / 'episodes.csv', rows)
 
-        train(agent, world, args.scenario, args.episodes, on_episode)
+        train(agent, world, args.scenario, args.episodes, on_episode, stop=stop)
         if args.out is not None:
             write_csv(args.out / 'episodes.csv', rows)
-        goals = sum(r[4] for r in rows)
-        print(f'{args.scenario}: {len(rows)} episodes, mean return of the last 100 '
-              f'{sum(returns[-100:]) / len(returns[-100:]):.1f}, {goals} goals')
-    if args.collisions:
-        for name, coder in coders.items():
-            print(f'{name}: {coder.tiles_seen():,} tiles seen in a table of {coder.size:,}, '
-                  f'hash collision rate {100 * coder.collision_rate():.1f} %')
-    if args.checkpoint is not None:
-        save(agent, args.checkpoint)
-        print(f'train: saved {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
-    return 0
+        if rows:
+            goals = sum(r[4] for r in rows)
+            print(f'{args.scenario}: {len(rows)} episodes, mean return of the last 100 '
+                  f'{sum(returns[-100:]) / len(returns[-100:]):.1f}, {goals} goals')
 
 
 if __name__ == '__main__':

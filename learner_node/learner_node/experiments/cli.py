@@ -3,13 +3,15 @@
 Runs one experiment (or ``all``) with ``run_experiment`` and prints whether each claim holds;
 ``learner_node.experiments`` says what each experiment plays and what it writes. The tasks run
 in local worker processes, or with ``--ray`` as Ray tasks (this machine's own Ray, or a
-cluster's).
+cluster's). Ctrl-C or SIGTERM stops the run and its workers at once (exit status 130); the
+tasks that finished are kept for ``--resume``.
 """
 
 from __future__ import annotations
 
 import argparse
 import multiprocessing
+import signal
 import sys
 from pathlib import Path
 
@@ -28,6 +30,7 @@ from learner_node.experiments.settings import (
     PRETRAIN_EXECUTIONS,
 )
 from learner_node.experiments.skills import GAME_EPISODES, SCENARIO_EXECUTIONS, run_skills
+from learner_node.stop import INTERRUPTED
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f'--variants: {error}')
     executor: Executor = (PoolExecutor(args.workers) if args.ray is None
                           else RayExecutor(args.ray, args.workers))
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)  # stops it as Ctrl-C
     try:
         with executor:
             for name in (['skills', *EXPERIMENTS] if args.name == 'all' else [args.name]):
@@ -80,6 +84,12 @@ def main(argv: list[str] | None = None) -> int:
     except ExperimentError as error:
         print(f'experiment: {error}', file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f'experiment: stopped; the tasks that finished are kept in {args.out}, and '
+              f'--resume plays only what is missing', file=sys.stderr)
+        return INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 

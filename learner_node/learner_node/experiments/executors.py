@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import re
+import signal
 import socket
 import time
 import traceback
@@ -137,8 +138,18 @@ class PoolExecutor(Executor):
             return
         # forkserver: workers start from a clean process, not a fork of one whose DDS or other
         # threads hold locks (a forked worker of the test process hung at exit, CI under load).
-        with multiprocessing.get_context('forkserver').Pool(min(self.slots, len(jobs))) as pool:
+        # Leaving the block in any way (a stop included) terminates the workers.
+        with multiprocessing.get_context('forkserver').Pool(
+                min(self.slots, len(jobs)), initializer=_leave_interrupts_to_driver) as pool:
             yield from pool.imap_unordered(partial(attempt, function), jobs)
+
+
+def _leave_interrupts_to_driver() -> None:
+    """Make a worker ignore Ctrl-C, which the driver gets too and ends the pool by.
+
+    One message then, instead of a traceback from every worker.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class RayExecutor(Executor):
