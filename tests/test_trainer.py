@@ -10,15 +10,18 @@ import os
 import re
 import signal
 import subprocess
+import time
 from collections.abc import Callable
 from pathlib import Path
 
+import pytest
 from conftest import ROS2, wait_until
 
 from learner_node import trainer
 from learner_node.checkpoint import load
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.skills import SKILLS
+from learner_node.stop import StopRequest
 from learner_node.trainer import CSV_FIELDS
 from sim_node.world import World
 from soccer_bringup.processes import Child
@@ -110,3 +113,15 @@ def test_train_and_pretrain_stop_between_two_steps() -> None:
                              stop=after(5))
     assert list(rates) == ['searchBall']  # stopped within it, turnBall not begun
     assert rates['searchBall'].judged + rates['searchBall'].cut == 4
+
+
+def test_a_stop_request_is_a_flag_then_an_interrupt() -> None:
+    before = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
+    with StopRequest() as stop:
+        assert not stop()
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert wait_until(stop, timeout=5.0)  # the first asks; the run goes on
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)  # the second ends it at once
+            time.sleep(5.0)
+    assert (signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)) == before

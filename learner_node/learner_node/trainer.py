@@ -338,11 +338,16 @@ def main(argv: list[str] | None = None) -> int:
         for coder in coders.values():
             coder.track_collisions()
 
-    with StopRequest() as stop:  # a signal during the run or the save ends it after them
-        _run(args, agent, world, stop)
-        if args.checkpoint is not None:
-            save(agent, args.checkpoint)
-            print(f'train: saved {args.checkpoint} (episode {agent.episodes})', file=sys.stderr)
+    try:
+        with StopRequest() as stop:  # a signal during the run or the save ends it after them
+            _run(args, agent, world, stop)
+            if args.checkpoint is not None:
+                save(agent, args.checkpoint)
+                print(f'train: saved {args.checkpoint} (episode {agent.episodes})',
+                      file=sys.stderr)
+    except KeyboardInterrupt:  # asked twice: ends at once (a checkpoint is written atomically)
+        print('train: stopped at once; only what was saved before is kept', file=sys.stderr)
+        return INTERRUPTED
     if args.collisions:
         for name, coder in coders.items():
             print(f'{name}: {coder.tiles_seen():,} tiles seen in a table of {coder.size:,}, '
