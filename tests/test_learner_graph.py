@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import re
 import signal
 import time
@@ -23,7 +24,7 @@ from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import HeadlessGame, perceive, pretrain
 from sim_node.scenarios import reset
 from sim_node.world import World
-from soccer_bringup.bench import measure
+from soccer_bringup.bench import lockstep_rate, measure
 from soccer_bringup.graph import GraphOptions
 from soccer_bringup.processes import Child
 from soccer_interfaces.msg import Command, LearnerStatus, WorldModel, WorldState
@@ -308,3 +309,19 @@ def test_a_valid_marked_state_with_absurd_features_is_refused_and_counted(
     assert commands and statuses[-1].total_steps == 0
     assert learner.poll() is None and 'Traceback' not in learner.output()
     assert 'ball_dist is' in learner.output()
+
+
+LOCKSTEP_FLOOR = 50.0
+"""Cycles per second the three-process lockstep graph sustains at the least: 411-550 quiet on
+this 2-core machine, 75-130 measured under load with the view and a probe beside it."""
+
+
+def test_the_bench_reads_the_lockstep_rate_off_the_cycle_counter(ros_domain: int) -> None:
+    """Unwatched, the lockstep graph runs far faster than 10 Hz; each node's CPU is counted."""
+    seconds = 3.0
+    run = lockstep_rate(GraphOptions(mode='lockstep', episode_timeout=20.0, view=False), seconds)
+    print(f'lockstep: {run.rate:.0f} cycles/s, of a core: {run.cpu}')
+    assert set(run.cpu) == {'sim_node', 'worldmodel_node', 'learner_node'}
+    assert all(0.0 < share <= os.cpu_count() for share in run.cpu.values())
+    assert run.rate >= LOCKSTEP_FLOOR
+    assert run.cycles == pytest.approx(run.rate * seconds, rel=0.3)

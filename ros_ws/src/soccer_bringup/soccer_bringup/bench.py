@@ -1,13 +1,15 @@
 """``ros2 run soccer_bringup bench``: the graph's speed through its three processes.
 
-Lockstep: cycles per second the simulator, world-model node and learner sustain together.
+Lockstep: cycles per second the simulator, world-model node and learner sustain together, alone
+and with the view (``field_view``) beside them. The rate is read off the simulator's cycle
+counter at the start and the end, not by a probe taking every message: on a 2-core machine a
+probe is one more Python process sharing the cores, and it slowed the graph it measured.
 Realtime: the rates of ``world_model``, ``world_state``, ``command`` and the view's
-``field_markers`` (10 Hz expected) and
-how long the learner takes to answer a world state, from the DDS source timestamps of the
-world state (sent by worldmodel_node) and of the command answering it (sent by learner_node),
-both taken from the machine's clock. The Foxglove bridge: the lockstep world_model -> command
-latency without it and with it serving a client subscribed to every channel, and its share of
-a core.
+``field_markers`` (10 Hz expected) and how long the learner takes to answer a world state, from
+the DDS source timestamps of the world state (sent by worldmodel_node) and of the command
+answering it (sent by learner_node), both taken from the machine's clock. The Foxglove bridge:
+the lockstep world_model -> command latency without it and with it serving a client subscribed
+to every channel, and its share of a core.
 """
 
 from __future__ import annotations
@@ -181,6 +183,62 @@ def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphP
     return probe
 
 
+def next_cycle(cli: CliNode, launcher: Launcher, timeout: float) -> tuple[int, float]:
+    """The cycle of the next world model and when it came (monotonic s).
+
+    Subscribed for that one message only, so that the graph is not slowed by being watched.
+    """
+    seen: list[tuple[int, float]] = []
+    subscription = cli.node.create_subscription(
+        WorldModel, WORLD_MODEL, lambda msg: seen.append((msg.cycle, time.monotonic())),
+        STREAM_QOS)
+    try:
+        if not cli.wait_for(lambda: bool(seen) or launcher.failed() is not None, timeout):
+            raise RuntimeError(f'no world model within {timeout:g} s')
+    finally:
+        cli.node.destroy_subscription(subscription)
+    failed = launcher.failed()
+    if failed is not None:
+        raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
+    return seen[0]
+
+
+@dataclass
+class LockstepRun:
+    """A lockstep graph left to itself: its rate and each process's share of a core."""
+
+    rate: float
+    """World models (cycles) per second."""
+    cycles: int
+    """Cycles between the two readings of the counter."""
+    cpu: dict[str, float]
+    """Each node's CPU time over the same span, as a share of one core."""
+
+
+def lockstep_rate(options: GraphOptions, seconds: float) -> LockstepRun:
+    """Run a lockstep graph for ``seconds`` with nothing watching it; what it did.
+
+    The simulator's cycle counter is read at the start and the end (after a second for
+    discovery and the first episode to settle), and each process's CPU time beside it.
+    """
+    with cli_node() as cli:
+        launcher = Launcher(options, out=None, colour=False)
+        try:
+            launcher.start(cli)
+            next_cycle(cli, launcher, 60.0)
+            cli.spin_for(1.0)
+            used = {c.name: cpu_seconds(c.process.pid) for c in launcher.children}
+            first, first_at = next_cycle(cli, launcher, 10.0)
+            cli.spin_for(seconds)
+            last, last_at = next_cycle(cli, launcher, 10.0)
+            span = max(1e-9, last_at - first_at)
+            cpu = {c.name: (cpu_seconds(c.process.pid) - used[c.name]) / span
+                   for c in launcher.children}
+        finally:
+            launcher.stop()
+    return LockstepRun((last - first) / span, last - first, cpu)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Measure lockstep throughput and realtime latency; print the figures."""
     parser = argparse.ArgumentParser(prog='ros2 run soccer_bringup bench',
@@ -188,9 +246,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=10.0,
                         help='seconds measured in each mode (default 10)')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    lockstep = measure(GraphOptions(mode='lockstep', episode_timeout=20.0), args.seconds)
-    print(f'lockstep: {lockstep.rate(WORLD_MODEL):.0f} cycles/s through sim_node, '
-          f'worldmodel_node and learner_node ({lockstep.cycles()} cycles in {args.seconds:g} s)')
+    for view, which in ((False, 'sim_node, worldmodel_node and learner_node'),
+                        (True, 'the same and field_view')):
+        run = lockstep_rate(
+            GraphOptions(mode='lockstep', episode_timeout=20.0, view=view), args.seconds)
+        shares = ', '.join(f'{name} {100 * share:.0f} %' for name, share in run.cpu.items())
+        print(f'lockstep: {run.rate:.0f} cycles/s through {which} ({run.cycles} cycles in '
+              f'{args.seconds:g} s, unobserved; of a core: {shares})')
     realtime = measure(GraphOptions(mode='realtime'), args.seconds)
     rates = ', '.join(f'{topic} {realtime.rate(topic):.2f} Hz' for topic in realtime.arrivals)
     latency = realtime.latencies_ms()
