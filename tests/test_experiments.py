@@ -163,7 +163,8 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
     assert set(executions['only_shootGoal']) <= {'shootGoal'}
     assert all(set(m) == {'per_episode', 'success_rate', 'cycles_to_success',
                           'cycles_per_episode', 'stalled_failures', 'timeouts',
-                          'own_goals_per_episode'}
+                          'own_goals_per_episode', 'starts_at_opponent', 'starts_at_wall',
+                          'success_at_opponent', 'success_at_wall', 'success_in_open'}
                for skills in executions.values() for m in skills.values())
 
 
@@ -202,6 +203,34 @@ def test_the_game_under_the_handcoded_choice_tells_how_each_skills_executions_we
     _, learned = handcoded_choice_returns(World(seed=7), agent, ('approachBall',), 20)
     assert set(learned) >= {'approachBall'}
     assert learned['approachBall'].cycles_per_episode > approach.cycles_per_episode
+
+
+def test_the_game_tells_where_each_skills_executions_began_and_how_they_fared(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """At the opponent, at a wall or in the open: shares and success rates that add up."""
+    agent = HierarchicalAgent(seed=1)
+    freeze(agent)
+    world, places = World(seed=7), []
+    place = decomposition.place
+    monkeypatch.setattr(decomposition, 'place', lambda f, field: (
+        places.append(place(f, field)), places[-1])[1])
+    _, played = handcoded_choice_returns(world, agent, (), 20)
+    assert len(places) == round(sum(e.per_episode for e in played.values()) * 20)
+    assert {'opponent', 'wall', 'open'} <= set(places)  # the keeper's goal mouth, the walls
+    for e in played.values():
+        assert 0.0 <= e.starts_at_opponent + e.starts_at_wall <= 1.0
+        rates = [(r, share) for r, share in (
+            (e.success_at_opponent, e.starts_at_opponent), (e.success_at_wall, e.starts_at_wall),
+            (e.success_in_open, 1 - e.starts_at_opponent - e.starts_at_wall))
+            if r is not None]
+        assert all(0.0 <= r <= 1.0 for r, _ in rates)
+        assert min(r for r, _ in rates) - 1e-9 <= e.success_rate <= max(
+            r for r, _ in rates) + 1e-9
+    field = world.config.field
+    assert decomposition.place(Features(x=0.0, y=field.half_width - 0.1), field) == 'wall'
+    assert decomposition.place(Features(x=field.half_length - 0.1), field) == 'wall'
+    assert decomposition.place(Features(opp_visible=True, opp_dist=0.6), field) == 'opponent'
+    assert decomposition.place(Features(opp_visible=False, opp_dist=0.6), field) == 'open'
 
 
 def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:

@@ -7,8 +7,9 @@ Two measures, each for learned (greedy, frozen) and hand-coded skills:
   running skill ends (as the SMDP selector chooses): the return per episode, with every skill
   hand-coded, every skill learned, or one learned skill swapped in among hand-coded ones; and
   how each skill's executions went there (``GameExecutions``: how many, how many succeeded,
-  how long they took, how the others failed, how many own goals went in while it ran),
-  which shows where a gap in the return comes from.
+  how long they took, how the others failed, how many own goals went in while it ran, and
+  how they fared by where they began: at the opponent, at a wall, or in the open), which shows
+  where a gap in the return comes from.
 
 With the choice fixed, a gap between learned and hand-coded returns is the skills' alone: it
 is what even a perfect selector could not make up.
@@ -39,6 +40,7 @@ from sim_node.handcoded import select_skill
 from sim_node.scenarios import reset
 from sim_node.world import World
 from worldmodel_node.features import Features
+from worldmodel_node.field import FieldConfig
 from worldmodel_node.model import EpisodeEnd
 from worldmodel_node.processing import ProcessingConfig, WorldModelProcessor
 
@@ -101,36 +103,87 @@ class GameExecutions:
     """Goals the learner scored against itself per episode while this skill ran, whether or
     not its terms end on one (an own goal costs about 200: the -100 and the goal that would
     have followed)."""
+    starts_at_opponent: float
+    """Share of the executions that began with the opponent seen within ``NEAR_OPPONENT``."""
+    starts_at_wall: float
+    """Share that began within ``NEAR_WALL`` of a wall, the opponent not that near."""
+    success_at_opponent: float | None
+    """Success rate of the ended executions that began at the opponent (None: none did)."""
+    success_at_wall: float | None
+    """Success rate of those that began at a wall."""
+    success_in_open: float | None
+    """Success rate of those that began at neither."""
+
+
+NEAR_OPPONENT = 0.7
+"""An execution begins at the opponent when it is seen this close, m (centre to centre: two
+robots touch at about 0.5)."""
+NEAR_WALL = 0.5
+"""An execution begins at a wall when the robot's centre is this close to a side or end wall,
+m (its half length is about 0.25)."""
+PLACES = ('opponent', 'wall', 'open')
+"""Where an execution begins, as ``GameExecutions`` tells them apart."""
+
+
+def place(f: Features, field: FieldConfig) -> str:
+    """Where an execution beginning on ``f`` begins: at the opponent, at a wall, in the open."""
+    if f.opp_visible and f.opp_dist < NEAR_OPPONENT:
+        return 'opponent'
+    if (abs(f.x) > field.half_length - NEAR_WALL
+            or abs(f.y) > field.half_width - NEAR_WALL):
+        return 'wall'
+    return 'open'
 
 
 class _Tally:
     """Counts one skill's executions as they end (``GameExecutions`` once the games are over)."""
 
-    def __init__(self) -> None:
+    def __init__(self, field: FieldConfig) -> None:
+        self.field = field
         self.started = self.ended = self.stalled = self.timeouts = self.cycles = 0
         self.own_goals = 0
         self.success_cycles: list[int] = []
+        self.started_at = dict.fromkeys(PLACES, 0)
+        self.ended_at = dict.fromkeys(PLACES, 0)
+        self.won_at = dict.fromkeys(PLACES, 0)
+        self._place = 'open'
+
+    def start(self, f: Features) -> None:
+        """An execution began on the features ``f``."""
+        self.started += 1
+        self._place = place(f, self.field)
+        self.started_at[self._place] += 1
 
     def end(self, runner: SkillRunner, outcome: str, f: Features) -> None:
         """An execution ended with ``outcome`` ('success' or 'failure') on the features ``f``."""
         p = runner.progress
         self.ended += 1
+        self.ended_at[self._place] += 1
         self.cycles += p.cycles
         if outcome == 'success':
             self.success_cycles.append(p.cycles)
+            self.won_at[self._place] += 1
         elif p.cycles >= runner.skill.max_cycles:
             self.timeouts += 1
         elif f.stalled:
             self.stalled += 1
 
+    def _success_at(self, where: str) -> float | None:
+        ended = self.ended_at[where]
+        return self.won_at[where] / ended if ended else None
+
     def summary(self, episodes: int) -> GameExecutions:
-        ended = max(self.ended, 1)
+        ended, started = max(self.ended, 1), max(self.started, 1)
         won = self.success_cycles
         return GameExecutions(
             per_episode=self.started / episodes, success_rate=len(won) / ended,
             cycles_to_success=float(np.mean(won)) if won else None,
             cycles_per_episode=self.cycles / episodes, stalled_failures=self.stalled / ended,
-            timeouts=self.timeouts / ended, own_goals_per_episode=self.own_goals / episodes)
+            timeouts=self.timeouts / ended, own_goals_per_episode=self.own_goals / episodes,
+            starts_at_opponent=self.started_at['opponent'] / started,
+            starts_at_wall=self.started_at['wall'] / started,
+            success_at_opponent=self._success_at('opponent'),
+            success_at_wall=self._success_at('wall'), success_in_open=self._success_at('open'))
 
 
 class _ChosenSkill:
@@ -178,7 +231,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
         return name not in learned or agent.skills[name].skill.applicable(f)
 
     returns = []
-    tallies: dict[str, _Tally] = defaultdict(_Tally)
+    tallies: dict[str, _Tally] = defaultdict(lambda: _Tally(world.config.field))
     for _ in range(episodes):
         processor = WorldModelProcessor(ProcessingConfig(field=world.config.field))
         model = reset(world, scenario, world.done or EpisodeEnd.NONE)
@@ -198,7 +251,7 @@ def handcoded_choice_returns(world: World, agent: HierarchicalAgent, learned: Co
                 if world.done is None:  # none starts on the episode's last world model
                     name = select_skill(f, may_run)
                     running = _ChosenSkill(agent.skills[name], name in learned, agent)
-                    tallies[name].started += 1
+                    tallies[name].start(f)
                     command = running.start(f)
             if world.done is not None:
                 break

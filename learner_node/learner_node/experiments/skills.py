@@ -15,12 +15,13 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from learner_node.experiments.decomposition import measure
+from learner_node.experiments.decomposition import GameExecutions, measure
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
 from learner_node.experiments.pretraining import shared_pretraining
 from learner_node.experiments.runner import run_jobs
@@ -63,8 +64,7 @@ def _interval(values: list[float | None]) -> dict:
     return {'mean': i.mean, 'low': i.low, 'high': i.high, 'values': values}
 
 
-EXECUTION_MEASURES = ('per_episode', 'success_rate', 'cycles_to_success', 'cycles_per_episode',
-                      'stalled_failures', 'timeouts', 'own_goals_per_episode')
+EXECUTION_MEASURES = tuple(f.name for f in fields(GameExecutions))
 """What ``decomposition.GameExecutions`` reports of each skill's executions in the game."""
 
 
