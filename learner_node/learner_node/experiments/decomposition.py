@@ -115,9 +115,10 @@ class GameExecutions:
     """Success rate of those that began at neither."""
 
 
-NEAR_OPPONENT = 0.7
-"""An execution begins at the opponent when it is seen this close, m (centre to centre: two
-robots touch at about 0.5)."""
+NEAR_OPPONENT = 0.8
+"""An execution begins at the opponent when it is seen this close, m, centre to centre: two
+robots' footprints (0.56 x 0.5 m with the fingers) touch between 0.44 and 0.80 m apart, by how
+they face each other."""
 NEAR_WALL = 0.5
 """An execution begins at a wall when the robot's centre is this close to a side or end wall,
 m (its half length is about 0.25)."""
