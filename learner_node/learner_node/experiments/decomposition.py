@@ -141,7 +141,7 @@ class _Tally:
 
     def __init__(self, field: FieldConfig) -> None:
         self.field = field
-        self.started = self.ended = self.stalled = self.timeouts = self.cycles = 0
+        self.stalled = self.timeouts = self.cycles = 0
         self.own_goals = 0
         self.success_cycles: list[int] = []
         self.started_at = dict.fromkeys(PLACES, 0)
@@ -149,16 +149,24 @@ class _Tally:
         self.won_at = dict.fromkeys(PLACES, 0)
         self._place = 'open'
 
+    @property
+    def started(self) -> int:
+        """Executions begun."""
+        return sum(self.started_at.values())
+
+    @property
+    def ended(self) -> int:
+        """Executions ended (not cut by the episode's end)."""
+        return sum(self.ended_at.values())
+
     def start(self, f: Features) -> None:
         """An execution began on the features ``f``."""
-        self.started += 1
         self._place = place(f, self.field)
         self.started_at[self._place] += 1
 
     def end(self, runner: SkillRunner, outcome: str, f: Features) -> None:
         """An execution ended with ``outcome`` ('success' or 'failure') on the features ``f``."""
         p = runner.progress
-        self.ended += 1
         self.ended_at[self._place] += 1
         self.cycles += p.cycles
         if outcome == 'success':

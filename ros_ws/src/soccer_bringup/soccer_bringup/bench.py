@@ -146,6 +146,13 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
+def still_running(launcher: Launcher) -> None:
+    """RuntimeError naming the first of the graph's processes that stopped, with its output."""
+    failed = launcher.failed()
+    if failed is not None:
+        raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
+
+
 def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphProbe:
     """Run the graph for ``seconds`` after its first world model; the probe with what it saw.
 
@@ -171,9 +178,7 @@ def measure(options: GraphOptions, seconds: float, out: object = None) -> GraphP
             cli.spin_for(seconds)
             if bridge is not None:
                 probe.bridge_cpu = (cpu_seconds(bridge.process.pid) - used) / seconds
-            failed = launcher.failed()
-            if failed is not None:
-                raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
+            still_running(launcher)
         finally:
             if viewer is not None:
                 viewer.done.set()
@@ -197,9 +202,7 @@ def next_cycle(cli: CliNode, launcher: Launcher, timeout: float) -> tuple[int, f
             raise RuntimeError(f'no world model within {timeout:g} s')
     finally:
         cli.node.destroy_subscription(subscription)
-    failed = launcher.failed()
-    if failed is not None:
-        raise RuntimeError(f'{failed.name} stopped: {failed.output()[-500:]}')
+    still_running(launcher)
     return seen[0]
 
 
