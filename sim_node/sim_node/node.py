@@ -299,19 +299,21 @@ class SimNode(Node):
         return self._pub.get_subscription_count() >= self._min_subscribers
 
     def _send_first(self) -> None:
-        """Send the current cycle to new readers; with a recorder, hold on till all have it.
+        """Send the current cycle to new readers; in lockstep or to a recorder, hold till acked.
 
         A recorder is among the readers when ``min_subscribers`` is 2 or more.
 
         This side counts a reader once it knows of it, which can be before the reader knows of
         this publisher. What is sent in between is dropped there, and a volatile reader that
         then first hears a newer cycle starts from it: a recorder lost the first 16 to 60
-        cycles of a fast lockstep graph on a loaded machine, even after 2 s of settling.
-        Holding the graph until every reader has acknowledged this cycle (it is sent again on
-        the writer's heartbeat once the reader matches) leaves no such gap.
+        cycles of a fast lockstep graph on a loaded machine, even after 2 s of settling. In
+        lockstep a lost first cycle is never answered, and the graph stood still for a whole
+        ``lockstep_timeout`` (seen in a fresh-clone CI run). Holding the graph until every
+        reader has acknowledged this cycle (it is sent again on the writer's heartbeat once
+        the reader matches) leaves no such gap.
         """
         self._publish(self._world.observe())
-        if self._min_subscribers >= 2:
+        if self._mode == 'lockstep' or self._min_subscribers >= 2:
             self._unacked_since = time.monotonic()
 
     def _acknowledged(self) -> bool:
