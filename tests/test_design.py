@@ -144,6 +144,25 @@ def test_the_hand_coded_choice_always_has_an_applicable_skill_with_the_ball() ->
             assert select_skill(f) in SKILLS
 
 
+def test_freeing_sees_what_stopped_it_not_where_on_the_field() -> None:
+    """A stall at either side wall is one situation, the keeper ahead and behind two others."""
+    skill = SKILLS['freeFromStall']
+    coder = TileCoder(skill.dims, skill.tilings, skill.table_size)
+
+    def tiles(f: Features) -> set[int]:
+        return set(coder.indices(np.array(skill.state(f))))
+
+    north = Features(x=-1.0, y=2.2, theta=math.pi / 2, opp_visible=True, opp_dist=4.0,
+                     opp_angle=-1.0)  # the keeper far off: no obstacle
+    south = Features(x=2.0, y=-2.2, theta=-math.pi / 2)  # the other wall, no keeper seen
+    assert tiles(north) == tiles(south)
+    ahead = Features(x=3.4, y=0.0, theta=0.0, opp_visible=True, opp_dist=0.6, opp_angle=0.1)
+    behind = Features(x=3.4, y=0.0, theta=math.pi, opp_visible=True, opp_dist=0.6,
+                      opp_angle=math.pi - 0.1)
+    assert not tiles(ahead) & tiles(behind)
+    assert not tiles(ahead) & tiles(north) and not tiles(behind) & tiles(north)
+
+
 def test_the_selector_generalises_over_one_object_when_another_moves() -> None:
     coder = TileGroups(SELECTOR_DIMS, SELECTOR_GROUPS, 8, 2**15)
     assert coder.tilings == 8 * len(SELECTOR_GROUPS)

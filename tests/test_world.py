@@ -398,6 +398,8 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
                     'shootAway', 'shootAwayFacingAnywhere'}:
             assert model.ball_in_fingers
+        if name in {'freeFromStall', 'freeFromStallAtKeeper'}:
+            assert model.stalled
         if name == 'shootAway':  # the own goal behind: the learned clearance's domain
             rx, ry, heading = world.learner.pose
             away = math.atan2(ry, rx + f.half_length)
@@ -436,6 +438,39 @@ def test_the_near_keeper_approach_puts_the_ball_by_the_keeper_in_about_half_the_
             assert tuple(world.ball.velocity) == (0.0, 0.0)
             near += 1
     assert 80 <= near <= 120
+
+
+def test_a_run_in_presses_a_robot_against_a_wall_and_counts_no_cycle() -> None:
+    world = empty_world()
+    f, rc = world.config.field, world.config.robot
+    world.place_robot(world.learner, f.half_length - 1.0, 0.0, 0.0)
+    cycle, time = world.cycle, world.time
+    assert world.press(world.learner, rc.max_v, 30)
+    x, _, _ = world.learner.pose
+    assert world.learner.stalled and x > f.half_length - 0.5
+    assert (world.cycle, world.time) == (cycle, time)
+    world.place_robot(world.learner, -3.0, 0.0, 0.0)
+    assert not world.press(world.learner, rc.max_v, 5)  # 5 cycles from a wall 7 m off
+
+
+def test_the_keeper_stall_presses_the_learner_into_the_keeper_in_about_half_the_starts() -> None:
+    """Where freeFromStall stalls in the game, in front of the goal: driving on stays stalled."""
+    world, at_keeper, held = World(seed=0), 0, 0
+    r = world.config.robot.radius
+    for _ in range(200):
+        cycle = world.cycle
+        model = reset(world, 'freeFromStallAtKeeper')
+        assert model.stalled and model.cycle == cycle + 1  # the run-in counts no cycle
+        if not world.opponents:
+            continue
+        (kx, ky, _), (x, y, _) = world.opponents[0].pose, world.learner.pose
+        assert math.hypot(x - kx, y - ky) < 2 * r
+        at_keeper += 1
+        for _ in range(5):
+            model = world.step(world.config.robot.max_v, 0.0)
+        held += model.stalled
+    assert 80 <= at_keeper <= 120
+    assert held >= 0.9 * at_keeper  # pressed, not placed: a placed robot slid off 4 times in 5
 
 
 def test_a_loose_ball_rolls_on_just_ahead_of_the_fingers_of_a_slowing_robot() -> None:

@@ -143,29 +143,58 @@ WALL_AHEAD_LIMIT = 2.0
 _FIELD = FieldConfig()
 
 
+def _wall_along(x: float, y: float, heading: float) -> float:
+    """Metres from (x, y) along ``heading`` to the field's walls, at most ``WALL_AHEAD_LIMIT``."""
+    c, s = math.cos(heading), math.sin(heading)
+    hl, hw = _FIELD.half_length, _FIELD.half_width
+    ahead = WALL_AHEAD_LIMIT
+    if c > 1e-9:
+        ahead = min(ahead, (hl - x) / c)
+    elif c < -1e-9:
+        ahead = min(ahead, (-hl - x) / c)
+    if s > 1e-9:
+        ahead = min(ahead, (hw - y) / s)
+    elif s < -1e-9:
+        ahead = min(ahead, (-hw - y) / s)
+    return max(0.0, ahead)
+
+
 def _wall_ahead(f: Features) -> float:
     """Metres from the robot's centre along its heading to the field's walls, at most the limit.
 
     What a turn with the ball meets: held against a side wall, the ball blocks the turn that the
     open field allows (goal mouths are counted as wall; there the shot, not the turn, applies).
     """
-    c, s = math.cos(f.theta), math.sin(f.theta)
-    hl, hw = _FIELD.half_length, _FIELD.half_width
-    ahead = WALL_AHEAD_LIMIT
-    if c > 1e-9:
-        ahead = min(ahead, (hl - f.x) / c)
-    elif c < -1e-9:
-        ahead = min(ahead, (-hl - f.x) / c)
-    if s > 1e-9:
-        ahead = min(ahead, (hw - f.y) / s)
-    elif s < -1e-9:
-        ahead = min(ahead, (-hw - f.y) / s)
-    return max(0.0, ahead)
+    return _wall_along(f.x, f.y, f.theta)
+
+
+def _wall_behind(f: Features) -> float:
+    """Metres from the robot's centre straight back to the field's walls, at most the limit."""
+    return _wall_along(f.x, f.y, f.theta + PI)
+
+
+OBSTACLE_NEAR = 1.2
+"""Farthest an opponent counts as an obstacle beside the robot, m (``obstacle_angle``)."""
+
+
+def _obstacle_angle(f: Features) -> float:
+    """The nearest opponent's bearing from the robot's heading when within ``OBSTACLE_NEAR``.
+
+    pi otherwise (none seen, or farther): straight behind, and in ``obstacle_dist``'s end tile,
+    so that every stall away from an opponent looks alike, wherever the far keeper stands.
+    """
+    if not f.opp_visible or f.opp_dist >= OBSTACLE_NEAR:
+        return PI
+    return f.opp_angle
 
 
 def _value(f: Features, name: str) -> float:
     if name == 'wall_ahead':
         return _wall_ahead(f)
+    if name == 'wall_behind':
+        return _wall_behind(f)
+    if name == 'obstacle_angle':
+        return _obstacle_angle(f)
     if name == 'reach_time':
         return _reach_time(f)
     if name == 'aim_angle':
@@ -363,6 +392,13 @@ OBSTACLE_DIMS = (Dimension('obstacle_bearing', -PI / 2, PI / 2, 8),
 22.5 degree tiles (beyond 90 degrees, the end tiles: beside or behind, out of the way), its
 distance in 0.5 m tiles up to 3 m (farther, or none seen: the end tile)."""
 
+FREE_DIMS = (_V, Dimension('obstacle_angle', -PI, PI, 8, wrap=True),
+             Dimension('obstacle_dist', 0.0, OBSTACLE_NEAR, 4),
+             Dimension('wall_ahead', 0.0, 1.2, 4), Dimension('wall_behind', 0.0, 1.2, 4))
+"""freeFromStall's features: what stopped it, not where on the field it is. The robot's speed,
+a near opponent's bearing in 45 degree tiles and its distance in 0.3 m tiles (none within
+1.2 m: the end tiles), and the walls ahead and behind in 0.3 m tiles. Two thirds of its game
+stalls are at the goalkeeper, and in a game against a field player they are anywhere."""
 SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
           v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=APPROACH_STEER_GAINS, kick=False,
@@ -406,14 +442,13 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
           success=_cleared,
           failure=_clearance_failed,
           scenario='shootAway', max_cycles=120, kick_ends_choice=True),
-    Skill('freeFromStall', (_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
-                            Dimension('theta', -PI, PI, 8, wrap=True)),
+    Skill('freeFromStall', FREE_DIMS,
           v_levels=(-0.5, 0.0, 0.5), omega_levels=(-0.5, 0.0, 0.5), kick=False,
           applicable=lambda f: f.stalled,
           success=lambda f, p: (p.free_cycles >= 5
                                 and math.hypot(f.x - p.start[0], f.y - p.start[1]) > FREED),
           failure=lambda f, p: False,
-          scenario='freeFromStall', max_cycles=60),
+          scenario='freeFromStallAtKeeper', max_cycles=60, table_size=2**15),
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)
@@ -510,6 +545,17 @@ SHOOT_AWAY_FACING_ANYWHERE = replace(
 """shootAway before it needed the own goal behind: it applied with the ball held in danger at
 any heading, pre-trained from any heading, and kicked facing its own goal (README, "Why the
 learned skills missed together"). The ablation's ``clear_facing_anywhere`` plays it."""
+FREE_BY_POSE = replace(
+    SKILLS['freeFromStall'], dims=(_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
+                                   Dimension('theta', -PI, PI, 8, wrap=True)),
+    scenario='freeFromStall', table_size=2**14)
+"""freeFromStall before it saw what stopped it: its speed and pose on the field, pre-trained
+only against the side walls (the ablation's ``free_by_pose``). Its pose tiles in front of the
+goal were never visited there, and it freed the robot in 0.67 of its game starts at the keeper
+(the hand-coded skill in all)."""
+FREE_BY_POSE_AT_KEEPER = replace(FREE_BY_POSE, scenario='freeFromStallAtKeeper')
+"""``FREE_BY_POSE`` pre-trained as freeFromStall is, half its executions at the keeper (the
+ablation's ``free_by_pose_at_keeper``): what the scenario alone buys."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

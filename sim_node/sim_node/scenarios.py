@@ -366,6 +366,47 @@ def free_from_stall(world: World) -> None:
     world.place_ball(bx, -side * abs(by))
 
 
+KEEPER_STALL_SHARE = 0.5
+"""Share of ``free_from_stall_or_keeper``'s executions pressed into the goalkeeper."""
+PRESS_GAP = (0.05, 0.4)
+"""How far beyond the touch of the robots' bounding circles a run-in at the keeper starts, m."""
+PRESS_BEARING = 1.2
+"""Largest bearing of the keeper's centre from the learner's heading as a run-in starts, rad."""
+PRESS_CYCLES = 20
+"""Cycles of a run-in at full speed; a pose that slid past the keeper (or stalled elsewhere, at
+the goal's wall behind it) is drawn again."""
+
+
+def free_from_stall_or_keeper(world: World) -> None:
+    """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions, stalled at the keeper.
+
+    There the learner drives at a static goalkeeper from the field at full speed until it
+    stalls against it (``World.press``), as the game's stalls in front of the goal come about:
+    26 of the 29 starts of freeFromStall in the hand-coded game (seeds 0-2) began within 0.8 m
+    of the keeper. The ball lies in the field, out of the way.
+    """
+    if world.rng.random() >= KEEPER_STALL_SHARE:
+        free_from_stall(world)
+        return
+    kx, ky, kr = _place_goalkeeper(world)
+    f, rc = world.config.field, world.config.robot
+    bx, by = _ball_spot(world, (-4.0, 1.5))
+    world.place_ball(bx, by)
+    for _ in range(_MAX_TRIES):
+        towards = _uniform(world, -math.pi / 2, math.pi / 2)
+        dist = kr + rc.radius + _uniform(world, *PRESS_GAP)
+        x, y = kx - dist * math.cos(towards), ky - dist * math.sin(towards)
+        if abs(x) > f.half_length - rc.radius or abs(y) > f.half_width - rc.radius:
+            continue
+        theta = towards + _uniform(world, -PRESS_BEARING, PRESS_BEARING)
+        world.place_robot(world.learner, x, y, theta)
+        stalled = world.press(world.learner, rc.max_v, PRESS_CYCLES)
+        lx, ly, _ = world.learner.pose
+        if stalled and math.hypot(lx - kx, ly - ky) < kr + rc.radius:  # at the keeper
+            return
+    raise RuntimeError(f'freeFromStallAtKeeper: no stall at the keeper in {_MAX_TRIES} run-ins')
+
+
 def goalkeeper_game(world: World) -> None:
     """A static goalkeeper anywhere in front of its goal; learner and ball anywhere."""
     keeper = _place_goalkeeper(world)
@@ -412,6 +453,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('shootAwayFacingAnywhere', 'clear the ball away from the own goal, facing '
              'anywhere (the old scenario)', 15.0, shoot_away_facing_anywhere),
     Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),
+    Scenario('freeFromStallAtKeeper', 'get free from a wall, in half the executions from the '
+             'goalkeeper it was driven into', 10.0, free_from_stall_or_keeper),
     Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
     Scenario('handcoded', 'game against the hand-coded player', 60.0, handcoded_game),
 )}

@@ -234,6 +234,23 @@ class World:
         robot._start = (x, y, theta)
         self.space.reindex_shapes_for_body(robot.body)
 
+    def press(self, robot: Robot, v: float, cycles: int) -> bool:
+        """Drive a robot straight at ``v`` m/s for up to ``cycles`` cycles, till it stalls.
+
+        A scenario's run-in, before its episode starts: no time, cycle or episode is counted,
+        and nothing else is driven. Whether the robot ended stalled, pressed against what
+        stopped it as the game leaves it; one merely placed beside an obstacle slides off it
+        in most poses. Returns False when it got past.
+        """
+        for _ in range(cycles):
+            self._drive(robot, v, 0.0)
+            before = robot.pose
+            self._advance()
+            self._measure(robot, before)
+            if robot.stalled:
+                return True
+        return False
+
     def place_ball(self, x: float, y: float, vx: float = 0.0, vy: float = 0.0) -> None:
         """Put the ball at a position with a velocity (m, m/s)."""
         self.ball.position = (x, y)
