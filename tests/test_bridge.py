@@ -275,8 +275,14 @@ def test_swapping_sim_and_robot_at_runtime_keeps_the_learner_learning(
     node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 50)
 
     def first_command_after_source(source: str) -> float:
-        """Seconds from the first world state of ``source`` to the first command answering it."""
-        assert listener.spin_until(lambda: any(c.source == source for _, c in commands), 10.0)
+        """Seconds from the first world state of ``source`` to the first command answering it.
+
+        Waits for both: this listener can take the command before the world state it answers
+        (two topics, no order between them; seen in a CI run on a loaded machine).
+        """
+        assert listener.spin_until(
+            lambda: any(c.source == source for _, c in commands)
+            and any(s.source == source and s.valid for _, s in states), 10.0)
         began = next(t for t, s in states if s.source == source and s.valid)
         return next(t for t, c in commands if c.source == source) - began
 
