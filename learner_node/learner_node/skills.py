@@ -188,22 +188,21 @@ def _obstacle_angle(f: Features) -> float:
     return f.opp_angle
 
 
+def _obstacle_dist(f: Features) -> float:
+    """The nearest opponent's distance, m; ``NO_OBSTACLE_DISTANCE`` when none is seen."""
+    return f.opp_dist if f.opp_visible else NO_OBSTACLE_DISTANCE
+
+
+_DERIVED: dict[str, Callable[[Features], float]] = {
+    'wall_ahead': _wall_ahead, 'wall_behind': _wall_behind, 'obstacle_angle': _obstacle_angle,
+    'reach_time': _reach_time, 'aim_angle': aim_angle, 'obstacle_bearing': _obstacle_bearing,
+    'obstacle_dist': _obstacle_dist}
+"""Skill features computed from the learner's features; any other name is a field of them."""
+
+
 def _value(f: Features, name: str) -> float:
-    if name == 'wall_ahead':
-        return _wall_ahead(f)
-    if name == 'wall_behind':
-        return _wall_behind(f)
-    if name == 'obstacle_angle':
-        return _obstacle_angle(f)
-    if name == 'reach_time':
-        return _reach_time(f)
-    if name == 'aim_angle':
-        return aim_angle(f)
-    if name == 'obstacle_bearing':
-        return _obstacle_bearing(f)
-    if name == 'obstacle_dist':
-        return f.opp_dist if f.opp_visible else NO_OBSTACLE_DISTANCE
-    return float(getattr(f, name))
+    derived = _DERIVED.get(name)
+    return float(getattr(f, name)) if derived is None else derived(f)
 
 
 def _scored(f: Features, p: Progress) -> bool:
