@@ -20,7 +20,8 @@ import pytest
 from learner_node import checkpoint
 from learner_node.checkpoint import CheckpointError, load, previous_path, save
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import APPROACH_DIMS_FITTED, APPROACH_SEES_KEEPER, SKILLS
+from learner_node.skill_variants import APPROACH_DIMS_FITTED, APPROACH_SEES_KEEPER
+from learner_node.skills import SKILLS
 from learner_node.trainer import play_episode
 from sim_node.world import World
 

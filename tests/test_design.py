@@ -21,7 +21,8 @@ from learner_node.hierarchy import (
     cycle_reward,
 )
 from learner_node.linear import LearningParams, SmdpQLambda
-from learner_node.skills import CLEAR_ARC, SHOOT_AWAY_FACING_ANYWHERE, SKILLS, Progress
+from learner_node.skill_variants import SHOOT_AWAY_FACING_ANYWHERE
+from learner_node.skills import CLEAR_ARC, SKILLS, Progress
 from learner_node.tilecoding import TileCoder, TileGroups
 from learner_node.trainer import HeadlessGame
 from sim_node.config import CYCLE_DT

@@ -46,7 +46,8 @@ from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
 from learner_node.hierarchy import SELECTION_STEP_REWARD, AgentConfig, HierarchicalAgent
-from learner_node.skills import APPROACH_LOOSE_STARTS, SKILL_NAMES
+from learner_node.skill_variants import APPROACH_LOOSE_STARTS
+from learner_node.skills import SKILL_NAMES
 from learner_node.stats import (
     band,
     greater_paired,

@@ -10,20 +10,22 @@ from conftest import carried
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
 from learner_node.linear import LearningParams
-from learner_node.skills import (
+from learner_node.skill_variants import (
     APPROACH_ANY_SPEED,
-    APPROACH_DIMS,
     APPROACH_DIMS_FITTED,
     APPROACH_DRIVES_ON,
     APPROACH_FITTED,
     DRIBBLE_TO_RANGE,
-    FAILURE_REWARD,
     SHOOT_AT_REST,
+    TURN_DRIVES_ON,
+)
+from learner_node.skills import (
+    APPROACH_DIMS,
+    FAILURE_REWARD,
     SKILL_NAMES,
     SKILLS,
     STEP_REWARD,
     SUCCESS_REWARD,
-    TURN_DRIVES_ON,
 )
 from learner_node.trainer import play_episode, run_skill
 from sim_node.scenarios import reset

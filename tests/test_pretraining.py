@@ -21,7 +21,8 @@ from learner_node.experiments.pretraining import (
 from learner_node.experiments.runner import run_task
 from learner_node.experiments.settings import Task
 from learner_node.hierarchy import AgentConfig
-from learner_node.skills import APPROACH_FITTED, SKILLS
+from learner_node.skill_variants import APPROACH_FITTED
+from learner_node.skills import SKILLS
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER
 
 PRETRAIN, EPISODES, SEED = 8, 3, 5

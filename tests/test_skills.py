@@ -9,15 +9,17 @@ import numpy as np
 import pytest
 
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
-from learner_node.skills import (
+from learner_node.skill_variants import (
     APPROACH_BLIND_TO_REACH,
     APPROACH_SEES_KEEPER,
+    TURN_SEES_WALL,
+)
+from learner_node.skills import (
     NO_OBSTACLE_DISTANCE,
     REACH_DISTANCE,
     REACH_TIME_LIMIT,
     SKILL_NAMES,
     SKILLS,
-    TURN_SEES_WALL,
     WALL_AHEAD_LIMIT,
 )
 from learner_node.trainer import pretrain, success_rate

@@ -102,7 +102,7 @@ class AgentConfig:
     (a truncation); False: drop it unlearned (the old design)."""
     skill_overrides: tuple[tuple[str, Skill], ...] = ()
     """(skill name, definition) pairs that replace those skills of skills.py (ablations: a
-    design tried or taken back, such as ``APPROACH_FITTED`` or ``DRIBBLE_TO_RANGE``)."""
+    design of skill_variants.py, such as ``APPROACH_FITTED`` or ``DRIBBLE_TO_RANGE``)."""
     robot: RobotConfig = field(default_factory=RobotConfig)
 
     def __post_init__(self) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from learner_node.tilecoding import Dimension
 from sim_node.config import BallConfig, RobotConfig
@@ -373,23 +373,11 @@ APPROACH_DIMS = (*APPROACH_DIMS_NO_REACH, Dimension('reach_time', 0.0, 1.6, 8))
 its fingers reach the ball at its speed, in 0.2 s tiles: when to brake. Braking from 1 m/s to a
 hand-over takes 0.16 m, inside one of the distance's 0.5 m tiles, so the approach blind to it
 compromised on a speed (0.57 m/s on average in its scenario, the hand-coded 0.86)."""
-APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
-                        Dimension('v', 0.0, 1.0, 4))
-"""Tried, not adopted (README, "approachBall brakes to the fingers"): distance in 0.25 m tiles
-up to 4 m, speed over the 0-1 m/s approachBall commands. Quicker in its scenario, worse in the
-game. The ablation's ``approach_features_fitted`` plays it."""
-
 APPROACH_STEER_GAINS = (0.0, 1.5, 3.0, 6.0)
 """approachBall's turns: gains on the ball's bearing, rad/s per radian (the hand-coded approach
 steers with 3). With seven fixed turn rates (``APPROACH_FIXED_TURNS``) it zigzagged from afar,
 alternating +-0.63 rad/s at bearings of about +-5 degrees, and took 1.66x the hand-coded
 cycles on the same starts."""
-
-OBSTACLE_DIMS = (Dimension('obstacle_bearing', -PI / 2, PI / 2, 8),
-                 Dimension('obstacle_dist', 0.0, 3.0, 6))
-"""The nearest opponent as an obstacle on the way to the ball: its bearing from the ball's in
-22.5 degree tiles (beyond 90 degrees, the end tiles: beside or behind, out of the way), its
-distance in 0.5 m tiles up to 3 m (farther, or none seen: the end tile)."""
 
 FREE_DIMS = (_V, Dimension('obstacle_angle', -PI, PI, 8, wrap=True),
              Dimension('obstacle_dist', 0.0, OBSTACLE_NEAR, 4),
@@ -451,111 +439,3 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)
-APPROACH_BLIND_TO_REACH = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_NO_REACH,
-                                  table_size=2**14)
-"""approachBall before it saw its reach time (the ablation's ``approach_blind_to_reach``)."""
-APPROACH_FIXED_TURNS = replace(
-    APPROACH_BLIND_TO_REACH, omega_levels=(-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0),
-    steer_gains=False)
-"""approachBall before its turns were gains on the ball's bearing (and before it saw its reach
-time): seven fixed turn rates (fractions of the top rate) at each of its four speeds, 28
-actions (the ablation's ``approach_fixed_turns``). The designs below that were tried and not
-adopted were tried on it."""
-APPROACH_FITTED = replace(APPROACH_FIXED_TURNS, dims=APPROACH_DIMS_FITTED)
-"""approachBall with ``APPROACH_DIMS_FITTED`` (tried, not adopted; the ablation plays it)."""
-APPROACH_SEES_KEEPER = replace(
-    APPROACH_FIXED_TURNS, dims=(*APPROACH_DIMS_NO_REACH, *OBSTACLE_DIMS),
-    groups=(('ball_dist', 'ball_angle', 'v'), ('ball_dist', 'obstacle_bearing', 'obstacle_dist')),
-    table_size=2**15, scenario='approachBallNearKeeper')
-"""Tried, not adopted (README, "approachBall's pre-training budget"): approachBall that sees the
-goalkeeper, the nearest opponent's bearing from the ball's and its distance (``OBSTACLE_DIMS``)
-tiled with the ball's distance in a group of its own beside the ball's group, pre-trained with
-the keeper near the ball in half the executions (blind, 127 of its 144 stalls of a game, seed 0,
-were within 0.9 m of the keeper). Its two groups learn at half the step size each: after 3000
-executions seeds 0-1 succeed 90-94 % in the open, the blind approach 99 %. In the game it is
-level with the blind approach pre-trained alike. The ablation's ``approach_sees_keeper``."""
-APPROACH_BLIND_NEAR_KEEPER = replace(APPROACH_FIXED_TURNS, scenario='approachBallNearKeeper')
-"""The blind approach pre-trained in ``APPROACH_SEES_KEEPER``'s scenario (the ablation's
-``approach_blind_near_keeper``: what the features alone buy, against it)."""
-APPROACH_LOOSE_STARTS = replace(APPROACH_FIXED_TURNS, scenario='approachBallLoose')
-"""Tried, not adopted (README, "approachBall pre-trained on loose balls"; the ablation's
-``approach_loose_starts``): half the pre-training executions start with a loose ball at the
-fingers, where 2 of 3 of approachBall's game executions start and where it took 4.6 cycles to
-the hand-coded approach's 1.2. In fig1's game (10 seeds, last 100 episodes) +69.4 against +74.4
-(paired p = 0.013); under the hand-coded choice alone -85.9 against -78.6."""
-APPROACH_LOOSE_STARTS_6X = replace(APPROACH_LOOSE_STARTS, pretrain_factor=6)
-"""``APPROACH_LOOSE_STARTS`` pre-trained 6x, so that the starts from afar keep the adopted 3x
-budget and the loose ones come on top (the ablation's ``approach_loose_starts_6x``): +71.6
-against +74.4 (p = 0.15)."""
-APPROACH_BEARING_FINE = replace(APPROACH_FIXED_TURNS, dims=(
-    APPROACH_DIMS_NO_REACH[0], Dimension('ball_angle', -PI / 4, PI / 4, 12),
-    APPROACH_DIMS_NO_REACH[2]))
-"""Tried, not adopted (README, "approachBall's bearing in 7.5 degree tiles"; the ablation's
-``approach_bearing_fine``): the ball's bearing in 7.5 degree tiles within +-45 degrees, where
-the approach steers (beyond, the end tiles: turn hard), instead of 15 degree tiles within +-90.
-From afar the learned approach zigzags at about +-5 degrees, inside one of those tiles. In
-fig1's game (10 seeds, last 100 episodes) +72.4 against +74.4 (p = 0.13 the other way)."""
-APPROACH_ONE_BUDGET = replace(SKILLS['approachBall'], pretrain_factor=1)
-"""approachBall pre-trained with the common budget, as before it had 3x (the ablation's
-``approach_pretraining_1x``)."""
-APPROACH_FIVE_BUDGETS = replace(SKILLS['approachBall'], pretrain_factor=5)
-"""approachBall pre-trained 5x, past the adopted 3x (the ablation's ``approach_pretraining_5x``:
-whether a larger budget buys more)."""
-APPROACH_WHILE_STALLED = replace(
-    SKILLS['approachBall'], applicable=lambda f: _ball_seen(f) and not f.ball_in_fingers)
-"""approachBall applying while stalled, as before it stopped applying in its own failure state
-(the ablation's ``approach_while_stalled`` plays it)."""
-APPROACH_DRIVES_ON = replace(SKILLS['approachBall'], failure=_lost_or_stalled)
-"""approachBall before a ball reached too fast failed it: it drove on with the ball until slow
-enough to hand it over (the ablation's ``approach_drives_on_too_fast`` plays it)."""
-APPROACH_ANY_SPEED = replace(SKILLS['approachBall'],
-                             success=lambda f, p: f.ball_in_fingers)
-"""approachBall done once the ball is between the fingers, at any speed: the skills that take
-over slow down themselves (with ``TURN_DRIVES_ON``, the ablation's
-``approach_any_speed_turn_drives_on``)."""
-TURN_DRIVES_ON = replace(
-    SKILLS['turnBall'], dims=(_TURN_AIM, _OMEGA, _HELD_SPEED),
-    v_levels=(0.3, 0.45, 0.6), scenario='turnBallUnderWay', pretrain_factor=3)
-"""turnBall that may drive on with the ball: handed it under way (approachBall hands over at a
-median 0.45 m/s), it sees its speed in 0.2 m/s tiles and slows down in steps a held ball
-follows (from 0.6 m/s a command of 0.45 keeps it, 0.3 loses it in 3 cycles; from rest every
-level keeps it at the turn rates offered), pre-trained under way, 3x the budget (seed 0: 2 %
-success after 1250 executions, 77 % after 1750, 90 % after 2000). As many actions as before:
-with the old levels 0.1 and 0.2 kept beside these it learned nothing in 4000 executions. Tried,
-not adopted: in the game it succeeds more often, and the return does not follow (README). The
-ablation's ``turn_drives_on`` plays it."""
-TURN_SEES_WALL = replace(SKILLS['turnBall'], dims=(
-    _TURN_AIM, _OMEGA, _V, Dimension('wall_ahead', 0.0, 1.2, 4)),
-    groups=(('aim_angle', 'omega', 'v'), ('aim_angle', 'wall_ahead')))
-"""turnBall seeing the wall ahead, in 0.3 m tiles up to 1.2 m (the ablation's
-``turn_sees_wall``). Blind to it, the turn learned in the open field pushes a ball held against a
-side wall along it without turning: seed 1, under the hand-coded choice, 47 of its 54 game
-executions that ran into the 100-cycle limit began within 0.7 m of a wall, repeating
-(0.3 m/s, 0.15 of the top turn rate); the hand-coded turn (0.2 m/s, 0.22) gets round."""
-SHOOT_AT_REST = replace(SKILLS['shootGoal'], dims=_SHOT_AIM, v_levels=(0.0,),
-                        scenario='shootGoal', pretrain_factor=4)
-"""shootGoal before it could drive on: blind to its speed, it only stops, pre-trained from rest
-(4x the budget). Handed the ball under way it brakes, and a robot braking from 0.4 m/s or more
-loses the ball (README, "Why shootGoal's game learning cost"). The ablation's
-``shoot_at_rest`` plays it."""
-SHOOT_AWAY_FACING_ANYWHERE = replace(
-    SKILLS['shootAway'],
-    applicable=_in_danger, scenario='shootAwayFacingAnywhere')
-"""shootAway before it needed the own goal behind: it applied with the ball held in danger at
-any heading, pre-trained from any heading, and kicked facing its own goal (README, "Why the
-learned skills missed together"). The ablation's ``clear_facing_anywhere`` plays it."""
-FREE_BY_POSE = replace(
-    SKILLS['freeFromStall'], dims=(_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
-                                   Dimension('theta', -PI, PI, 8, wrap=True)),
-    scenario='freeFromStall', table_size=2**14)
-"""freeFromStall before it saw what stopped it: its speed and pose on the field, pre-trained
-only against the side walls (the ablation's ``free_by_pose``). Its pose tiles in front of the
-goal were never visited there, and it freed the robot in 0.67 of its game starts at the keeper
-(the hand-coded skill in all)."""
-FREE_BY_POSE_AT_KEEPER = replace(FREE_BY_POSE, scenario='freeFromStallAtKeeper')
-"""``FREE_BY_POSE`` pre-trained as freeFromStall is, half its executions at the keeper (the
-ablation's ``free_by_pose_at_keeper``): what the scenario alone buys."""
-DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
-                           scenario='dribbleBallNear')
-"""The dribbleBall before it had to hand over a shot position: done in range, aimed or not,
-pre-trained from 3.5-6.5 m (the ablation's ``dribble_to_range`` plays it)."""

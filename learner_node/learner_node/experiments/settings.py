@@ -18,7 +18,7 @@ from learner_node.hierarchy import (
     cycle_reward,
     freeze,
 )
-from learner_node.skills import (
+from learner_node.skill_variants import (
     APPROACH_ANY_SPEED,
     APPROACH_BEARING_FINE,
     APPROACH_BLIND_NEAR_KEEPER,
@@ -37,10 +37,10 @@ from learner_node.skills import (
     FREE_BY_POSE_AT_KEEPER,
     SHOOT_AT_REST,
     SHOOT_AWAY_FACING_ANYWHERE,
-    SKILL_NAMES,
     TURN_DRIVES_ON,
     TURN_SEES_WALL,
 )
+from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import train
 from sim_node.config import NORMAL_KICKER, STRONG_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import HandCodedPlayer
