@@ -22,7 +22,7 @@ from learner_node.hierarchy import (
 )
 from learner_node.linear import LearningParams, SmdpQLambda
 from learner_node.skill_variants import SHOOT_AWAY_FACING_ANYWHERE
-from learner_node.skills import CLEAR_ARC, SKILLS, Progress
+from learner_node.skills import CLEAR_ARC, FREED, SKILLS, Progress, way_blocked
 from learner_node.tilecoding import TileCoder, TileGroups
 from learner_node.trainer import HeadlessGame
 from sim_node.config import CYCLE_DT
@@ -162,6 +162,49 @@ def test_freeing_sees_what_stopped_it_not_where_on_the_field() -> None:
                       opp_angle=math.pi - 0.1)
     assert not tiles(ahead) & tiles(behind)
     assert not tiles(ahead) & tiles(north) and not tiles(behind) & tiles(north)
+
+
+def stuck_behind_keeper(opp_angle: float, opp_dist: float = 0.6, **kw: object) -> Features:
+    """The robot stalled in front of the goal, the ball 1.2 m straight ahead, a keeper near."""
+    situation = dict(x=3.0, y=0.0, theta=0.0, stalled=True, ball_visible=True, ball_dist=1.2,
+                     ball_angle=0.0, opp_visible=True, opp_dist=opp_dist, opp_angle=opp_angle)
+    return Features(**{**situation, **kw})
+
+
+def test_the_way_to_the_ball_is_blocked_by_an_opponent_between_them_only() -> None:
+    assert way_blocked(stuck_behind_keeper(0.1))  # straight in the way
+    assert way_blocked(stuck_behind_keeper(0.1, opp_dist=1.5, ball_dist=2.0))  # backed off
+    assert not way_blocked(stuck_behind_keeper(1.2))  # beside the robot: the way is clear
+    assert not way_blocked(stuck_behind_keeper(0.0, opp_dist=1.3))  # beyond the ball
+    assert not way_blocked(stuck_behind_keeper(0.1, opp_dist=2.1, ball_dist=2.6))  # too far
+    assert not way_blocked(stuck_behind_keeper(0.1, ball_in_fingers=True))
+    assert not way_blocked(stuck_behind_keeper(0.1, ball_visible=False))  # nothing to go to
+
+
+def test_freeing_ends_when_the_robot_is_free_to_go_on_to_the_ball() -> None:
+    """Loose is not enough with the keeper still in the way: the approach would stall again."""
+    skill = SKILLS['freeFromStall']
+    loose = Progress(cycles=8, free_cycles=6, start=(3.0 + FREED + 0.1, 0.0))
+    assert not skill.success(stuck_behind_keeper(0.1, opp_dist=1.1, stalled=False,
+                                                 ball_dist=1.6), loose)
+    assert skill.success(stuck_behind_keeper(1.0, opp_dist=1.1, stalled=False), loose)
+    assert skill.success(Features(x=3.0, stalled=False), loose)  # at a wall: loose is free
+    assert not skill.success(Features(x=3.0, stalled=False),
+                             Progress(cycles=8, free_cycles=4, start=(2.0, 0.0)))
+    assert not skill.success(Features(x=3.0, stalled=False),
+                             Progress(cycles=8, free_cycles=6, start=(3.1, 0.0)))
+
+
+def test_freeing_tells_which_way_round_the_keeper_the_ball_lies() -> None:
+    skill = SKILLS['freeFromStall']
+    coder = TileCoder(skill.dims, skill.tilings, skill.table_size)
+
+    def tiles(f: Features) -> set[int]:
+        return set(coder.indices(np.array(skill.state(f))))
+
+    left, right = stuck_behind_keeper(0.0, ball_angle=0.6), stuck_behind_keeper(0.0,
+                                                                                 ball_angle=-0.6)
+    assert not tiles(left) & tiles(right)
 
 
 def test_the_selector_generalises_over_one_object_when_another_moves() -> None:

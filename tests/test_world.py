@@ -25,6 +25,8 @@ from sim_node.drive import clamp_command, drive_velocities
 from sim_node.handcoded import HandCodedPlayer
 from sim_node.perception import in_view
 from sim_node.scenarios import (
+    BALL_BEHIND_SHARE,
+    BEHIND_DISTANCE,
     LOOSE_BEARING,
     LOOSE_DISTANCE,
     LOOSE_DRIVE,
@@ -398,7 +400,7 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
                     'shootAway', 'shootAwayFacingAnywhere'}:
             assert model.ball_in_fingers
-        if name in {'freeFromStall', 'freeFromStallAtKeeper'}:
+        if name in {'freeFromStall', 'freeFromStallAtKeeper', 'freeFromStallBlocked'}:
             assert model.stalled
         if name == 'shootAway':  # the own goal behind: the learned clearance's domain
             rx, ry, heading = world.learner.pose
@@ -471,6 +473,23 @@ def test_the_keeper_stall_presses_the_learner_into_the_keeper_in_about_half_the_
         held += model.stalled
     assert 80 <= at_keeper <= 120
     assert held >= 0.9 * at_keeper  # pressed, not placed: a placed robot slid off 4 times in 5
+
+
+def test_the_blocked_keeper_stall_leaves_the_ball_behind_the_keeper_in_most_of_them() -> None:
+    """Where the game's stalls in front of the goal are: the keeper between robot and ball."""
+    world, at_keeper, behind = World(seed=1), 0, 0
+    for _ in range(200):
+        model = reset(world, 'freeFromStallBlocked')
+        assert model.stalled and world.done is None and tuple(world.ball.velocity) == (0.0, 0.0)
+        if not world.opponents:
+            continue
+        at_keeper += 1
+        (kx, ky, _), (x, y, _), (bx, by) = (world.opponents[0].pose, world.learner.pose,
+                                            world.ball.position)
+        beyond = (bx - kx) * (kx - x) + (by - ky) * (ky - y) > 0  # seen from the robot
+        behind += beyond and math.hypot(bx - kx, by - ky) <= BEHIND_DISTANCE[1]
+    assert 80 <= at_keeper <= 120
+    assert abs(behind / at_keeper - BALL_BEHIND_SHARE) < 0.15
 
 
 def test_a_loose_ball_rolls_on_just_ahead_of_the_fingers_of_a_slowing_robot() -> None:

@@ -28,7 +28,7 @@ from learner_node.linear import LearningParams
 from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 8
+VERSION = 9
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over). 3: each skill's features are recorded and
 checked on load (``AgentConfig.skill_overrides`` can change them). 4: dribbleBall's goal is a
@@ -38,7 +38,9 @@ else. 5: shootGoal sees its speed and may drive on with the ball (three features
 learned to drive on from there. 7: approachBall's turns are gains on the ball's bearing (16
 actions instead of 28 fixed turn rates); each skill's actions are recorded and checked on load.
 8: freeFromStall sees what stopped it (a near opponent, the walls ahead and behind) instead of
-its pose, pre-trained at the goalkeeper too.
+its pose, pre-trained at the goalkeeper too. 9: freeFromStall's goal is the way to the ball
+clear, and it sees which way round the obstacle the ball lies: its values of version 8 learned
+to back straight off.
 """
 
 

@@ -17,9 +17,11 @@ from learner_node.skills import (
     _TURN_AIM,
     _V,
     APPROACH_DIMS_NO_REACH,
+    FREE_DIMS_NO_BALL,
     PI,
     SKILLS,
     _ball_seen,
+    _freed,
     _in_danger,
     _in_shooting_range,
     _lost_or_stalled,
@@ -132,9 +134,13 @@ SHOOT_AWAY_FACING_ANYWHERE = replace(
 """shootAway before it needed the own goal behind: it applied with the ball held in danger at
 any heading, pre-trained from any heading, and kicked facing its own goal (README, "Why the
 learned skills missed together"). The ablation's ``clear_facing_anywhere`` plays it."""
+FREE_BACKS_OFF = replace(SKILLS['freeFromStall'], dims=FREE_DIMS_NO_BALL, success=_freed,
+                         scenario='freeFromStallAtKeeper')
+"""freeFromStall before its goal was the way to the ball: done once loose, blind to where the ball
+lies, pre-trained with the ball out of the way (the ablation's ``free_backs_off``)."""
 FREE_BY_POSE = replace(
-    SKILLS['freeFromStall'], dims=(_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
-                                   Dimension('theta', -PI, PI, 8, wrap=True)),
+    FREE_BACKS_OFF, dims=(_V, Dimension('x', -4.5, 4.5, 6), Dimension('y', -2.5, 2.5, 4),
+                          Dimension('theta', -PI, PI, 8, wrap=True)),
     scenario='freeFromStall', table_size=2**14)
 """freeFromStall before it saw what stopped it: its speed and pose on the field, pre-trained
 only against the side walls (the ablation's ``free_by_pose``). Its pose tiles in front of the

@@ -188,6 +188,42 @@ def _obstacle_angle(f: Features) -> float:
     return f.opp_angle
 
 
+WAY_RANGE = 2.0
+"""Farthest an opponent counts as in the way to the ball for freeFromStall, m: freed 0.4 m
+straight back from the keeper it is still in the way, at about 1 m; a keeper nearer than this
+is cheaper to go round than to back away from."""
+
+
+def _obstacle_from_ball(f: Features) -> float:
+    """An opponent's bearing from the ball's when within ``WAY_RANGE``, radians in (-pi, pi].
+
+    pi (out of the way, the end tile) when none is that near, or the ball is not seen or is
+    held.
+    """
+    if (not f.opp_visible or f.opp_dist >= WAY_RANGE or f.ball_in_fingers
+            or not _ball_seen(f)):
+        return PI
+    return wrap_angle(f.opp_angle - f.ball_angle)
+
+
+WAY_CLEARANCE = RobotConfig().width
+"""An opponent's centre this close to the line from the robot to the ball blocks the way, m:
+the half widths of the two robots."""
+
+
+def way_blocked(f: Features) -> bool:
+    """An opponent between the robot and a ball it does not hold, in the way to it.
+
+    Within ``WAY_RANGE``, nearer along the line to the ball than the ball and within
+    ``WAY_CLEARANCE`` of it: the approach from here stalls against it again.
+    """
+    bearing = _obstacle_from_ball(f)
+    if bearing == PI:
+        return False
+    along, across = f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
+    return 0.0 < along < f.ball_dist and abs(across) < WAY_CLEARANCE
+
+
 def _obstacle_dist(f: Features) -> float:
     """The nearest opponent's distance, m; ``NO_OBSTACLE_DISTANCE`` when none is seen."""
     return f.opp_dist if f.opp_visible else NO_OBSTACLE_DISTANCE
@@ -196,7 +232,7 @@ def _obstacle_dist(f: Features) -> float:
 _DERIVED: dict[str, Callable[[Features], float]] = {
     'wall_ahead': _wall_ahead, 'wall_behind': _wall_behind, 'obstacle_angle': _obstacle_angle,
     'reach_time': _reach_time, 'aim_angle': aim_angle, 'obstacle_bearing': _obstacle_bearing,
-    'obstacle_dist': _obstacle_dist}
+    'obstacle_dist': _obstacle_dist, 'obstacle_from_ball': _obstacle_from_ball}
 """Skill features computed from the learner's features; any other name is a field of them."""
 
 
@@ -219,6 +255,8 @@ def _ball_seen(f: Features) -> bool:
 
 FREED = 0.4
 """freeFromStall succeeds once the robot moved this far from where it stalled, unstalled, m."""
+FREE_CYCLES = 5
+"""... and went this many cycles without a stall."""
 CLEARED_DISTANCE = 3.0
 """shootAway succeeds when the kicked ball is this far from the own goal's centre, metres."""
 DANGER_DISTANCE = 3.0
@@ -286,6 +324,22 @@ def _shot_missed(f: Features, p: Progress) -> bool:
     if _conceded(f, p) or (not f.ball_in_fingers and not p.kicked):
         return True
     return p.kicked and not f.ball_in_fingers and (_ball_stopped(f, p) or not _ball_seen(f))
+
+
+def _freed(f: Features, p: Progress) -> bool:
+    """Loose: ``FREE_CYCLES`` without a stall and ``FREED`` from where the robot stalled."""
+    return (p.free_cycles >= FREE_CYCLES
+            and math.hypot(f.x - p.start[0], f.y - p.start[1]) > FREED)
+
+
+def _free_to_go_on(f: Features, p: Progress) -> bool:
+    """The natural goal of freeFromStall: loose, and the way to the ball no longer blocked.
+
+    Freed straight back from the goalkeeper with the ball behind it, the approach that follows
+    stalls against the keeper again: in fig1's game (seeds 0-1, last 100 episodes) 64 of 75
+    executions so freed were followed by another stall within 4 s.
+    """
+    return _freed(f, p) and not way_blocked(f)
 
 
 def _approach_applies(f: Features) -> bool:
@@ -379,13 +433,17 @@ steers with 3). With seven fixed turn rates (``APPROACH_FIXED_TURNS``) it zigzag
 alternating +-0.63 rad/s at bearings of about +-5 degrees, and took 1.66x the hand-coded
 cycles on the same starts."""
 
-FREE_DIMS = (_V, Dimension('obstacle_angle', -PI, PI, 8, wrap=True),
-             Dimension('obstacle_dist', 0.0, OBSTACLE_NEAR, 4),
-             Dimension('wall_ahead', 0.0, 1.2, 4), Dimension('wall_behind', 0.0, 1.2, 4))
-"""freeFromStall's features: what stopped it, not where on the field it is. The robot's speed,
-a near opponent's bearing in 45 degree tiles and its distance in 0.3 m tiles (none within
-1.2 m: the end tiles), and the walls ahead and behind in 0.3 m tiles. Two thirds of its game
-stalls are at the goalkeeper, and in a game against a field player they are anywhere."""
+FREE_DIMS_NO_BALL = (_V, Dimension('obstacle_angle', -PI, PI, 8, wrap=True),
+                     Dimension('obstacle_dist', 0.0, OBSTACLE_NEAR, 4),
+                     Dimension('wall_ahead', 0.0, 1.2, 4), Dimension('wall_behind', 0.0, 1.2, 4))
+"""What stopped the robot, not where on the field it is: its speed, a near opponent's bearing in
+45 degree tiles and its distance in 0.3 m tiles (none within 1.2 m: the end tiles), and the
+walls ahead and behind in 0.3 m tiles. Two thirds of freeFromStall's game stalls are at the
+goalkeeper, and in a game against a field player they are anywhere."""
+FREE_DIMS = (*FREE_DIMS_NO_BALL, Dimension('obstacle_from_ball', -PI / 2, PI / 2, 8))
+"""freeFromStall's features: ``FREE_DIMS_NO_BALL`` and an opponent's bearing from the ball's
+within ``WAY_RANGE``, in 22.5 degree tiles (beyond 90 degrees, or none that near: the end
+tiles): whether it is still in the way, and which way round it the ball lies."""
 SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('approachBall', APPROACH_DIMS,
           v_levels=(0.0, 0.3, 0.6, 1.0), omega_levels=APPROACH_STEER_GAINS, kick=False,
@@ -432,10 +490,9 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('freeFromStall', FREE_DIMS,
           v_levels=(-0.5, 0.0, 0.5), omega_levels=(-0.5, 0.0, 0.5), kick=False,
           applicable=lambda f: f.stalled,
-          success=lambda f, p: (p.free_cycles >= 5
-                                and math.hypot(f.x - p.start[0], f.y - p.start[1]) > FREED),
+          success=_free_to_go_on,
           failure=lambda f, p: False,
-          scenario='freeFromStallAtKeeper', max_cycles=60, table_size=2**15),
+          scenario='freeFromStallBlocked', max_cycles=60, table_size=2**15),
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)

@@ -375,36 +375,85 @@ PRESS_BEARING = 1.2
 PRESS_CYCLES = 20
 """Cycles of a run-in at full speed; a pose that slid past the keeper (or stalled elsewhere, at
 the goal's wall behind it) is drawn again."""
+BALL_BEHIND_SHARE = 0.7
+"""Share of the run-ins at the keeper with the ball behind it, where the way to the ball is
+blocked: in fig1's game (seeds 0-1, last 100 episodes) 49 of 75 stalls began so, the ball
+stopped between the keeper and its goal line."""
+BEHIND_DISTANCE = (0.47, 0.9)
+"""Distance (m) of the ball behind the keeper from the keeper's centre (0.47: clear of its
+corners)."""
+BEHIND_SPREAD = 0.8
+"""Largest angle (rad) between the run-in's line to the keeper and the keeper's to the ball."""
 
 
-def free_from_stall_or_keeper(world: World) -> None:
-    """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions, stalled at the keeper.
+def _ball_behind(world: World, kx: float, ky: float,
+                 towards: float) -> tuple[float, float] | None:
+    """A spot behind the keeper seen from a run-in along ``towards`` (rad); None if off the field.
 
-    There the learner drives at a static goalkeeper from the field at full speed until it
-    stalls against it (``World.press``), as the game's stalls in front of the goal come about:
-    26 of the 29 starts of freeFromStall in the hand-coded game (seeds 0-2) began within 0.8 m
-    of the keeper. The ball lies in the field, out of the way.
+    It may lie on the goal line, not over it, as the game leaves balls the keeper stopped.
     """
-    if world.rng.random() >= KEEPER_STALL_SHARE:
-        free_from_stall(world)
-        return
+    f, margin = world.config.field, _ball_margin(world)
+    d = _uniform(world, *BEHIND_DISTANCE)
+    a = towards + _uniform(world, -BEHIND_SPREAD, BEHIND_SPREAD)
+    bx, by = kx + d * math.cos(a), ky + d * math.sin(a)
+    on_line = abs(by) <= f.half_goal - margin and bx <= f.half_length
+    return (bx, by) if _ball_fits(world, bx, by) or on_line else None
+
+
+def _stalled_at_keeper(world: World, behind_share: float) -> None:
+    """The learner driven at a static goalkeeper from the field at full speed until it stalls.
+
+    ``World.press`` leaves it pressed against the keeper, as the game's stalls in front of the
+    goal come about. In ``behind_share`` of the executions the ball lies behind the keeper,
+    where the robot was driving to; otherwise in the field, out of the way (with a share of 0
+    nothing more is drawn than before there was one).
+    """
     kx, ky, kr = _place_goalkeeper(world)
     f, rc = world.config.field, world.config.robot
-    bx, by = _ball_spot(world, (-4.0, 1.5))
-    world.place_ball(bx, by)
+    behind = behind_share > 0 and world.rng.random() < behind_share
+    if not behind:
+        world.place_ball(*_ball_spot(world, (-4.0, 1.5)))
     for _ in range(_MAX_TRIES):
         towards = _uniform(world, -math.pi / 2, math.pi / 2)
+        ball = _ball_behind(world, kx, ky, towards) if behind else None
         dist = kr + rc.radius + _uniform(world, *PRESS_GAP)
         x, y = kx - dist * math.cos(towards), ky - dist * math.sin(towards)
-        if abs(x) > f.half_length - rc.radius or abs(y) > f.half_width - rc.radius:
+        if (behind and ball is None) or abs(x) > f.half_length - rc.radius \
+                or abs(y) > f.half_width - rc.radius:
             continue
+        if ball is not None:
+            world.place_ball(*ball)
         theta = towards + _uniform(world, -PRESS_BEARING, PRESS_BEARING)
         world.place_robot(world.learner, x, y, theta)
         stalled = world.press(world.learner, rc.max_v, PRESS_CYCLES)
         lx, ly, _ = world.learner.pose
         if stalled and math.hypot(lx - kx, ly - ky) < kr + rc.radius:  # at the keeper
             return
-    raise RuntimeError(f'freeFromStallAtKeeper: no stall at the keeper in {_MAX_TRIES} run-ins')
+    raise RuntimeError(f'no stall at the keeper in {_MAX_TRIES} run-ins')
+
+
+def free_from_stall_or_keeper(world: World) -> None:
+    """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions, stalled at the keeper.
+
+    26 of the 29 starts of freeFromStall in the hand-coded game (seeds 0-2) began within 0.8 m
+    of the keeper. The ball lies in the field, out of the way.
+    """
+    if world.rng.random() >= KEEPER_STALL_SHARE:
+        free_from_stall(world)
+        return
+    _stalled_at_keeper(world, 0.0)
+
+
+def free_from_stall_or_blocked(world: World) -> None:
+    """``free_from_stall_or_keeper`` with the ball behind the keeper in most keeper stalls.
+
+    In ``BALL_BEHIND_SHARE`` of the stalls at the keeper the keeper blocks the way to the ball,
+    as in the game, where getting free is getting round it.
+    """
+    if world.rng.random() >= KEEPER_STALL_SHARE:
+        free_from_stall(world)
+        return
+    _stalled_at_keeper(world, BALL_BEHIND_SHARE)
 
 
 def goalkeeper_game(world: World) -> None:
@@ -455,6 +504,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('freeFromStall', 'get free from a wall', 10.0, free_from_stall),
     Scenario('freeFromStallAtKeeper', 'get free from a wall, in half the executions from the '
              'goalkeeper it was driven into', 10.0, free_from_stall_or_keeper),
+    Scenario('freeFromStallBlocked', 'get free from a wall, in half the executions from the '
+             'goalkeeper it was driven into, most often with the ball behind it', 10.0,
+             free_from_stall_or_blocked),
     Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
     Scenario('handcoded', 'game against the hand-coded player', 60.0, handcoded_game),
 )}

@@ -33,6 +33,7 @@ from learner_node.skill_variants import (
     APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
     DRIBBLE_TO_RANGE,
+    FREE_BACKS_OFF,
     FREE_BY_POSE,
     FREE_BY_POSE_AT_KEEPER,
     SHOOT_AT_REST,
@@ -279,6 +280,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('turnBall', TURN_SEES_WALL),))),
         'approach_any_speed_turn_drives_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_ANY_SPEED), ('turnBall', TURN_DRIVES_ON)))),
+        'free_backs_off': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('freeFromStall', FREE_BACKS_OFF),))),
         'free_by_pose': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BY_POSE),))),
         'free_by_pose_at_keeper': Setting('goalkeeper', AgentConfig(
