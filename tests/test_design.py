@@ -7,6 +7,7 @@ learned as a truncation, own goals that never pay.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ from learner_node.hierarchy import (
 )
 from learner_node.linear import LearningParams, SmdpQLambda
 from learner_node.skill_variants import SHOOT_AWAY_FACING_ANYWHERE
-from learner_node.skills import CLEAR_ARC, FREED, SKILLS, Progress, way_blocked
+from learner_node.skills import CLEAR_ARC, FREED, SETTLE, SKILLS, Progress, way_blocked
 from learner_node.tilecoding import TileCoder, TileGroups
 from learner_node.trainer import HeadlessGame
 from sim_node.config import CYCLE_DT
@@ -78,6 +79,30 @@ def test_a_slow_shot_that_scores_late_is_a_success() -> None:
     stopped = Features(ball_visible=True, ball_dist=2.0, ball_vx=0.05)
     assert shoot.failure(stopped, p)
     assert shoot.failure(Features(ball_in_fingers=False), Progress(kicked=False))
+
+
+@pytest.mark.parametrize('name', ['shootGoal', 'shootAway'])
+def test_a_kick_that_leaves_the_ball_pinned_in_the_fingers_is_decided(name: str) -> None:
+    """Pressed into the keeper, a shot kicked again and again ran on to its 150-cycle limit."""
+    skill = SKILLS[name]
+    pinned = Features(ball_in_fingers=True, ball_visible=True, own_goal_dist=2.0,
+                      own_goal_angle=math.pi)
+    kicked = Progress(kicked=True, kicked_at=4, cycles=4 + SETTLE)
+    assert not skill.failure(pinned, kicked)  # the kick's first cycles: not yet believed
+    kicked.cycles += 1
+    assert skill.failure(pinned, kicked)
+    uncharged = Progress(kicked=True, kicked_at=-1, cycles=40)  # commanded, nothing released
+    assert not skill.failure(pinned, uncharged)
+
+
+def test_only_a_charged_kick_with_the_ball_held_counts_as_released() -> None:
+    runner = HierarchicalAgent(seed=0).skills['shootGoal']
+    held = Features(ball_in_fingers=True, ball_visible=True, goal_dist=2.0, kick_ready=False)
+    runner.reset_progress(held)
+    runner.judge(replace(held, kick_ready=True), kicked=True)  # commanded while recharging
+    assert runner.progress.kicked and runner.progress.kicked_at == -1
+    runner.judge(held, kicked=True)  # commanded charged
+    assert runner.progress.kicked_at == 2
 
 
 def test_a_clearance_into_the_own_goal_never_succeeds() -> None:

@@ -40,7 +40,8 @@ actions instead of 28 fixed turn rates); each skill's actions are recorded and c
 8: freeFromStall sees what stopped it (a near opponent, the walls ahead and behind) instead of
 its pose, pre-trained at the goalkeeper too. 9: freeFromStall's goal is the way to the ball
 clear, and it sees which way round the obstacle the ball lies: its values of version 8 learned
-to back straight off.
+to back straight off. A blocked kick decides shootGoal and shootAway: their values of version 8
+learned from executions that ran on pinned against the keeper.
 """
 
 

@@ -135,6 +135,7 @@ class SkillRunner:
         """The skill-level return of the current execution so far."""
         self._action = -1
         self._held = False
+        self._charged = False
         self._kicking = False
         self._pending = 0.0
 
@@ -150,6 +151,7 @@ class SkillRunner:
         self.progress = Progress(goals_for=f.goals_for, goals_against=f.goals_against,
                                  start=(f.x, f.y))
         self._held = f.ball_in_fingers
+        self._charged = f.kick_ready
         self._pending = 0.0
         """Reward of the cycles spent waiting for a kick's outcome (``kick_ends_choice``)."""
 
@@ -163,9 +165,11 @@ class SkillRunner:
         p.cycles += 1
         if kicked and self._held:
             p.kicked = True
+            if self._charged and p.kicked_at < 0:
+                p.kicked_at = p.cycles
         p.since_release = 0 if f.ball_in_fingers else p.since_release + 1
         p.free_cycles = 0 if f.stalled else p.free_cycles + 1
-        self._held = f.ball_in_fingers
+        self._held, self._charged = f.ball_in_fingers, f.kick_ready
         if self.skill.success(f, p):
             return 'success'
         if self.skill.failure(f, p) or p.cycles >= self.skill.max_cycles:

@@ -21,10 +21,12 @@ from learner_node.skills import (
     PI,
     SKILLS,
     _ball_seen,
+    _clearance_failed_released,
     _freed,
     _in_danger,
     _in_shooting_range,
     _lost_or_stalled,
+    _shot_missed_released,
 )
 from learner_node.tilecoding import Dimension
 
@@ -153,3 +155,9 @@ DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,
 pre-trained from 3.5-6.5 m (the ablation's ``dribble_to_range`` plays it)."""
+SHOT_BLOCKED_RUNS_ON = replace(SKILLS['shootGoal'], failure=_shot_missed_released)
+"""shootGoal before a blocked kick decided it: a kick that left the ball pinned between the
+fingers ran on to the 150-cycle limit (with ``CLEARANCE_BLOCKED_RUNS_ON``, the ablation's
+``kicks_blocked_run_on``)."""
+CLEARANCE_BLOCKED_RUNS_ON = replace(SKILLS['shootAway'], failure=_clearance_failed_released)
+"""shootAway before a blocked kick decided it."""

@@ -35,6 +35,9 @@ class Progress:
     """Actions taken."""
     kicked: bool = False
     """A kick was commanded while the ball was between the fingers."""
+    kicked_at: int = -1
+    """The cycle (``cycles``) of the first kick commanded with the ball between the fingers and
+    the kicker charged, which must release it (-1: none yet)."""
     since_release: int = 0
     """Cycles since the ball left the fingers (0 while it is held)."""
     free_cycles: int = 0
@@ -295,6 +298,17 @@ def _ball_stopped(f: Features, p: Progress) -> bool:
     return p.since_release > SETTLE and math.hypot(f.ball_vx, f.ball_vy) < STOPPED
 
 
+def _kick_blocked(f: Features, p: Progress) -> bool:
+    """A charged kick left the ball between the fingers: pinned against what stood ahead.
+
+    ``SETTLE`` cycles after it the ball is still (or again) held, so the kick is decided. Before,
+    such a shot ran on to its 150-cycle limit pressing the ball into the goalkeeper: in fig1's
+    game (seed 1) its executions of 60 cycles or more kicked 30-79 times each, the ball held in
+    93 % of their cycles, the keeper within 0.8 m in 73 %.
+    """
+    return p.kicked_at >= 0 and f.ball_in_fingers and p.cycles - p.kicked_at > SETTLE
+
+
 def _cleared(f: Features, p: Progress) -> bool:
     """Kicked, the ball out of danger: far from the own goal and not rolling back towards it.
 
@@ -308,15 +322,20 @@ def _cleared(f: Features, p: Progress) -> bool:
             and (f.ball_vx >= 0.0 or _ball_stopped(f, p)))
 
 
-def _clearance_failed(f: Features, p: Progress) -> bool:
+def _clearance_failed_released(f: Features, p: Progress) -> bool:
     """Conceded, let go without a kick, or the kicked ball came to rest still in danger."""
     return (_conceded(f, p) or (not f.ball_in_fingers and not p.kicked)
             or (p.kicked and _ball_seen(f) and _ball_stopped(f, p)
                 and _ball_own_goal_distance(f) <= CLEARED_DISTANCE))
 
 
-def _shot_missed(f: Features, p: Progress) -> bool:
-    """The shot is decided without a goal.
+def _clearance_failed(f: Features, p: Progress) -> bool:
+    """``_clearance_failed_released``, or a kick blocked (``_kick_blocked``)."""
+    return _clearance_failed_released(f, p) or _kick_blocked(f, p)
+
+
+def _shot_missed_released(f: Features, p: Progress) -> bool:
+    """The shot missed once the ball left the fingers.
 
     Conceded, the ball lost without a kick, or the kicked ball stopped or out of sight (and
     memory) before reaching the goal: no fixed window that a slower kicker could not meet.
@@ -324,6 +343,11 @@ def _shot_missed(f: Features, p: Progress) -> bool:
     if _conceded(f, p) or (not f.ball_in_fingers and not p.kicked):
         return True
     return p.kicked and not f.ball_in_fingers and (_ball_stopped(f, p) or not _ball_seen(f))
+
+
+def _shot_missed(f: Features, p: Progress) -> bool:
+    """The shot is decided without a goal: ``_shot_missed_released``, or a kick blocked."""
+    return _shot_missed_released(f, p) or _kick_blocked(f, p)
 
 
 def _freed(f: Features, p: Progress) -> bool:

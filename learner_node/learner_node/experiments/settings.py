@@ -32,12 +32,14 @@ from learner_node.skill_variants import (
     APPROACH_ONE_BUDGET,
     APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
+    CLEARANCE_BLOCKED_RUNS_ON,
     DRIBBLE_TO_RANGE,
     FREE_BACKS_OFF,
     FREE_BY_POSE,
     FREE_BY_POSE_AT_KEEPER,
     SHOOT_AT_REST,
     SHOOT_AWAY_FACING_ANYWHERE,
+    SHOT_BLOCKED_RUNS_ON,
     TURN_DRIVES_ON,
     TURN_SEES_WALL,
 )
@@ -282,6 +284,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_ANY_SPEED), ('turnBall', TURN_DRIVES_ON)))),
         'free_backs_off': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BACKS_OFF),))),
+        'kicks_blocked_run_on': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('shootGoal', SHOT_BLOCKED_RUNS_ON),
+                             ('shootAway', CLEARANCE_BLOCKED_RUNS_ON)))),
         'free_by_pose': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BY_POSE),))),
         'free_by_pose_at_keeper': Setting('goalkeeper', AgentConfig(
