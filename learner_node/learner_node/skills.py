@@ -206,7 +206,7 @@ def _obstacle_from_ball(f: Features) -> float:
     if (not f.opp_visible or f.opp_dist >= WAY_RANGE or f.ball_in_fingers
             or not _ball_seen(f)):
         return PI
-    return wrap_angle(f.opp_angle - f.ball_angle)
+    return _obstacle_bearing(f)
 
 
 WAY_CLEARANCE = RobotConfig().width
@@ -259,7 +259,7 @@ def _ball_seen(f: Features) -> bool:
 FREED = 0.4
 """freeFromStall succeeds once the robot moved this far from where it stalled, unstalled, m."""
 FREE_CYCLES = 5
-"""... and went this many cycles without a stall."""
+"""Cycles in a row without a stall that freeFromStall needs besides ``FREED``."""
 CLEARED_DISTANCE = 3.0
 """shootAway succeeds when the kicked ball is this far from the own goal's centre, metres."""
 DANGER_DISTANCE = 3.0
@@ -303,7 +303,7 @@ def _kick_blocked(f: Features, p: Progress) -> bool:
 
     ``SETTLE`` cycles after it the ball is still (or again) held, so the kick is decided. Before,
     such a shot ran on to its 150-cycle limit pressing the ball into the goalkeeper: in fig1's
-    game (seed 1) its executions of 60 cycles or more kicked 30-79 times each, the ball held in
+    game (seed 1) its executions of 60 cycles or more kicked up to 79 times each, the ball held in
     93 % of their cycles, the keeper within 0.8 m in 73 %.
     """
     return p.kicked_at >= 0 and f.ball_in_fingers and p.cycles - p.kicked_at > SETTLE

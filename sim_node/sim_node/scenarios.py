@@ -432,16 +432,21 @@ def _stalled_at_keeper(world: World, behind_share: float) -> None:
     raise RuntimeError(f'no stall at the keeper in {_MAX_TRIES} run-ins')
 
 
+def _at_wall_or_keeper(world: World, behind_share: float) -> None:
+    """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions at the keeper."""
+    if world.rng.random() >= KEEPER_STALL_SHARE:
+        free_from_stall(world)
+        return
+    _stalled_at_keeper(world, behind_share)
+
+
 def free_from_stall_or_keeper(world: World) -> None:
     """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions, stalled at the keeper.
 
     26 of the 29 starts of freeFromStall in the hand-coded game (seeds 0-2) began within 0.8 m
     of the keeper. The ball lies in the field, out of the way.
     """
-    if world.rng.random() >= KEEPER_STALL_SHARE:
-        free_from_stall(world)
-        return
-    _stalled_at_keeper(world, 0.0)
+    _at_wall_or_keeper(world, 0.0)
 
 
 def free_from_stall_or_blocked(world: World) -> None:
@@ -450,10 +455,7 @@ def free_from_stall_or_blocked(world: World) -> None:
     In ``BALL_BEHIND_SHARE`` of the stalls at the keeper the keeper blocks the way to the ball,
     as in the game, where getting free is getting round it.
     """
-    if world.rng.random() >= KEEPER_STALL_SHARE:
-        free_from_stall(world)
-        return
-    _stalled_at_keeper(world, BALL_BEHIND_SHARE)
+    _at_wall_or_keeper(world, BALL_BEHIND_SHARE)
 
 
 def goalkeeper_game(world: World) -> None:
