@@ -23,7 +23,15 @@ from learner_node.hierarchy import (
 )
 from learner_node.linear import LearningParams, SmdpQLambda
 from learner_node.skill_variants import SHOOT_AWAY_FACING_ANYWHERE
-from learner_node.skills import CLEAR_ARC, FREED, SETTLE, SKILLS, Progress, way_blocked
+from learner_node.skills import (
+    CLEAR_ARC,
+    FREED,
+    SETTLE,
+    SKILLS,
+    Progress,
+    pinned,
+    way_blocked,
+)
 from learner_node.tilecoding import TileCoder, TileGroups
 from learner_node.trainer import HeadlessGame
 from sim_node.config import CYCLE_DT
@@ -196,11 +204,13 @@ def stuck_behind_keeper(opp_angle: float, opp_dist: float = 0.6, **kw: object) -
     return Features(**{**situation, **kw})
 
 
-def test_the_way_to_the_ball_is_blocked_by_an_opponent_between_them_only() -> None:
+def test_the_way_to_the_ball_is_blocked_by_an_opponent_between_them_or_just_beyond() -> None:
     assert way_blocked(stuck_behind_keeper(0.1))  # straight in the way
     assert way_blocked(stuck_behind_keeper(0.1, opp_dist=1.5, ball_dist=2.0))  # backed off
     assert not way_blocked(stuck_behind_keeper(1.2))  # beside the robot: the way is clear
-    assert not way_blocked(stuck_behind_keeper(0.0, opp_dist=1.3))  # beyond the ball
+    assert way_blocked(stuck_behind_keeper(0.0, opp_dist=1.6))  # the ball against it
+    assert not way_blocked(stuck_behind_keeper(0.3, opp_dist=1.6))  # beside: pushed past it
+    assert not way_blocked(stuck_behind_keeper(0.0, opp_dist=1.8))  # clear of the ball
     assert not way_blocked(stuck_behind_keeper(0.1, opp_dist=2.1, ball_dist=2.6))  # too far
     assert not way_blocked(stuck_behind_keeper(0.1, ball_in_fingers=True))
     assert not way_blocked(stuck_behind_keeper(0.1, ball_visible=False))  # nothing to go to
@@ -218,6 +228,32 @@ def test_freeing_ends_when_the_robot_is_free_to_go_on_to_the_ball() -> None:
                              Progress(cycles=8, free_cycles=4, start=(2.0, 0.0)))
     assert not skill.success(Features(x=3.0, stalled=False),
                              Progress(cycles=8, free_cycles=6, start=(3.1, 0.0)))
+
+
+def holding_at_keeper(opp_dist: float, opp_angle: float = 0.0) -> Features:
+    """The ball held 1.2 m in front of the goal, facing it, the keeper ahead."""
+    return Features(x=3.3, y=0.0, theta=0.0, ball_visible=True, ball_in_fingers=True,
+                    ball_dist=0.33, goal_dist=1.2, goal_left_angle=0.7, goal_right_angle=-0.7,
+                    opp_visible=True, opp_dist=opp_dist, opp_angle=opp_angle)
+
+
+def test_a_ball_held_against_the_keeper_ahead_is_pinned_and_only_freeing_applies() -> None:
+    against = holding_at_keeper(0.7, 0.1)
+    assert pinned(against) and not against.stalled
+    assert [n for n, s in SKILLS.items() if s.applicable(against)] == ['freeFromStall']
+    for free in (holding_at_keeper(1.0), holding_at_keeper(0.7, 0.7),
+                 holding_at_keeper(0.7, math.pi)):
+        assert not pinned(free)  # a kick's length off, beside, behind
+        assert SKILLS['shootGoal'].applicable(free)
+        assert not SKILLS['freeFromStall'].applicable(free)
+    assert not pinned(Features(ball_in_fingers=False, opp_visible=True, opp_dist=0.7))
+
+
+def test_a_freed_robot_goes_on_only_where_the_ball_is_not_pushed_into_the_keeper() -> None:
+    skill, loose = SKILLS['freeFromStall'], Progress(cycles=8, free_cycles=6, start=(3.6, 0.0))
+    left_at_keeper = stuck_behind_keeper(0.0, opp_dist=1.6, stalled=False)
+    assert not skill.success(left_at_keeper, loose)
+    assert skill.success(stuck_behind_keeper(0.35, opp_dist=1.6, stalled=False), loose)
 
 
 def test_freeing_tells_which_way_round_the_keeper_the_ball_lies() -> None:

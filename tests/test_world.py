@@ -32,6 +32,7 @@ from sim_node.scenarios import (
     LOOSE_DRIVE,
     LOOSE_ROLL,
     NEAR_KEEPER,
+    PINNED_SHARE,
     SCENARIOS,
     approach_loose_ball,
     reset,
@@ -400,7 +401,8 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
                     'shootAway', 'shootAwayFacingAnywhere'}:
             assert model.ball_in_fingers
-        if name in {'freeFromStall', 'freeFromStallAtKeeper', 'freeFromStallBlocked'}:
+        if name in {'freeFromStall', 'freeFromStallAtKeeper', 'freeFromStallBlocked',
+                    'freeFromStallPinned'}:
             assert model.stalled
         if name == 'shootAway':  # the own goal behind: the learned clearance's domain
             rx, ry, heading = world.learner.pose
@@ -490,6 +492,26 @@ def test_the_blocked_keeper_stall_leaves_the_ball_behind_the_keeper_in_most_of_t
         behind += beyond and math.hypot(bx - kx, by - ky) <= BEHIND_DISTANCE[1]
     assert 80 <= at_keeper <= 120
     assert abs(behind / at_keeper - BALL_BEHIND_SHARE) < 0.15
+
+
+def test_the_pinned_keeper_stall_holds_the_ball_against_the_keeper_in_some_of_them() -> None:
+    """The game's pinned shots in front of the goal: the ball held, the keeper straight ahead."""
+    world, at_keeper, held = World(seed=2), 0, 0
+    for _ in range(200):
+        model = reset(world, 'freeFromStallPinned')
+        assert model.stalled and world.done is None
+        if not world.opponents:
+            continue
+        at_keeper += 1
+        if not model.ball_in_fingers:
+            continue
+        held += 1
+        (kx, ky, _), (x, y, theta), (bx, by) = (world.opponents[0].pose, world.learner.pose,
+                                                world.ball.position)
+        assert abs(wrap_angle(math.atan2(ky - y, kx - x) - theta)) < 0.5  # the keeper ahead
+        assert math.hypot(kx - bx, ky - by) < 0.6  # the ball against it
+    assert 80 <= at_keeper <= 120
+    assert abs(held / at_keeper - PINNED_SHARE) < 0.15
 
 
 def test_a_loose_ball_rolls_on_just_ahead_of_the_fingers_of_a_slowing_robot() -> None:

@@ -28,7 +28,7 @@ from learner_node.linear import LearningParams
 from learner_node.skills import Skill
 
 FORMAT = 'soccer-learner-checkpoint'
-VERSION = 9
+VERSION = 10
 """2: the skills' features, terminal states and scenarios were redesigned (weights of version 1
 mean something else and cannot be carried over). 3: each skill's features are recorded and
 checked on load (``AgentConfig.skill_overrides`` can change them). 4: dribbleBall's goal is a
@@ -41,7 +41,9 @@ actions instead of 28 fixed turn rates); each skill's actions are recorded and c
 its pose, pre-trained at the goalkeeper too. 9: freeFromStall's goal is the way to the ball
 clear, and it sees which way round the obstacle the ball lies: its values of version 8 learned
 to back straight off. A blocked kick decides shootGoal and shootAway: their values of version 8
-learned from executions that ran on pinned against the keeper.
+learned from executions that ran on pinned against the keeper. 10: a ball held pinned against an
+opponent is freeFromStall's alone, and its goal counts a ball left against the keeper as a way
+still blocked: its values of version 9 learned to stop there.
 """
 
 

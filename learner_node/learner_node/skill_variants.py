@@ -20,15 +20,22 @@ from learner_node.skills import (
     FREE_DIMS_NO_BALL,
     PI,
     SKILLS,
+    Progress,
     _ball_seen,
     _clearance_failed_released,
     _freed,
+    _in_clearing_domain,
     _in_danger,
+    _in_dribble_domain,
     _in_shooting_range,
+    _in_shot_domain,
+    _in_turn_domain,
     _lost_or_stalled,
     _shot_missed_released,
+    _way_to_ball_blocked,
 )
 from learner_node.tilecoding import Dimension
+from worldmodel_node.features import Features
 
 APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
                         Dimension('v', 0.0, 1.0, 4))
@@ -161,3 +168,26 @@ fingers ran on to the 150-cycle limit (with ``CLEARANCE_BLOCKED_RUNS_ON``, the a
 ``kicks_blocked_run_on``)."""
 CLEARANCE_BLOCKED_RUNS_ON = replace(SKILLS['shootAway'], failure=_clearance_failed_released)
 """shootAway before a blocked kick decided it."""
+
+
+def _stalled(f: Features) -> bool:
+    return f.stalled
+
+
+def _free_of_opponent_between(f: Features, p: Progress) -> bool:
+    """Loose, and no opponent between the robot and the ball (a ball against one is not seen)."""
+    return _freed(f, p) and not _way_to_ball_blocked(f)
+
+
+PINNED_PLAYS_ON = (
+    ('shootGoal', replace(SKILLS['shootGoal'], applicable=_in_shot_domain)),
+    ('turnBall', replace(SKILLS['turnBall'], applicable=_in_turn_domain)),
+    ('dribbleBall', replace(SKILLS['dribbleBall'], applicable=_in_dribble_domain)),
+    ('shootAway', replace(SKILLS['shootAway'], applicable=_in_clearing_domain)),
+    ('freeFromStall', replace(SKILLS['freeFromStall'], applicable=_stalled,
+                              success=_free_of_opponent_between,
+                              scenario='freeFromStallBlocked')))
+"""The skills before a pinned ball was freeFromStall's (the ablation's ``pinned_plays_on``): the
+ball held against an opponent, the shot, the turn, the dribble and the clearance applied as
+anywhere else, freeFromStall only to a stall and done with the ball against the keeper ahead,
+pre-trained without pinned balls."""

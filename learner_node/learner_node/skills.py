@@ -212,9 +212,17 @@ def _obstacle_from_ball(f: Features) -> float:
 WAY_CLEARANCE = RobotConfig().width
 """An opponent's centre this close to the line from the robot to the ball blocks the way, m:
 the half widths of the two robots."""
+HELD_DISTANCE = RobotConfig().front + BallConfig().radius
+"""Distance (m) of a ball held between the fingers from the robot's centre (0.33)."""
+PIN_REACH = RobotConfig().radius + BallConfig().radius
+"""An opponent's centre this close to the ball's touches it, m (0.53: its body's and fingers'
+circle and the ball's radius)."""
+PIN_CLEARANCE = 0.5 * RobotConfig().width + BallConfig().radius
+"""An opponent's centre this close to the line the ball is pushed or kicked along stands in the
+ball's path, m (0.36: its half width and the ball's radius)."""
 
 
-def way_blocked(f: Features) -> bool:
+def _way_to_ball_blocked(f: Features) -> bool:
     """An opponent between the robot and a ball it does not hold, in the way to it.
 
     Within ``WAY_RANGE``, nearer along the line to the ball than the ball and within
@@ -225,6 +233,42 @@ def way_blocked(f: Features) -> bool:
         return False
     along, across = f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
     return 0.0 < along < f.ball_dist and abs(across) < WAY_CLEARANCE
+
+
+def _ball_against_opponent(f: Features) -> bool:
+    """A ball not held lies against an opponent straight beyond it, seen from the robot.
+
+    Approached along this line, the ball is pushed into the opponent and pinned there
+    (``pinned``).
+    """
+    bearing = _obstacle_from_ball(f)
+    if bearing == PI:
+        return False
+    along, across = f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
+    return f.ball_dist <= along < f.ball_dist + PIN_REACH and abs(across) < PIN_CLEARANCE
+
+
+def way_blocked(f: Features) -> bool:
+    """The way on to a ball not held is blocked: an opponent in the way, or the ball against one.
+
+    Either way the approach from here stalls, against the opponent or with the ball pinned.
+    """
+    return _way_to_ball_blocked(f) or _ball_against_opponent(f)
+
+
+def pinned(f: Features) -> bool:
+    """The ball held against an opponent straight ahead: no kick passes it and no turn frees it.
+
+    In fig1's game (seeds 0-1, last 100 episodes) 4 of the 5 timeouts were spent so in front of
+    the goal, the keeper 0.6-0.8 m ahead: shots blocked again and again (15-20 an episode) and
+    turns of 100 cycles that did not move the ball (a pinned ball in the simulator stays put
+    whatever the robot commands, measured from rest at every turn rate and speed).
+    """
+    if not (f.ball_in_fingers and f.opp_visible):
+        return False
+    along, across = f.opp_dist * math.cos(f.opp_angle), f.opp_dist * math.sin(f.opp_angle)
+    return (along > HELD_DISTANCE and abs(across) < PIN_CLEARANCE
+            and math.hypot(along - HELD_DISTANCE, across) < PIN_REACH)
 
 
 def _obstacle_dist(f: Features) -> float:
@@ -366,6 +410,27 @@ def _free_to_go_on(f: Features, p: Progress) -> bool:
     return _freed(f, p) and not way_blocked(f)
 
 
+def _stalled_or_pinned(f: Features) -> bool:
+    """The domain of freeFromStall: a stall, or the ball pinned (where nothing else applies)."""
+    return f.stalled or pinned(f)
+
+
+@dataclass(frozen=True)
+class Unpinned:
+    """A skill's domain of the ball held, except with it pinned against an opponent.
+
+    There no kick passes and no turn or push moves the ball (``pinned``): only getting free
+    and coming at the ball again (freeFromStall) can.
+    """
+
+    applies: Callable[[Features], bool]
+    """The domain, pinned or not."""
+
+    def __call__(self, f: Features) -> bool:
+        """Whether the skill applies in situation ``f``."""
+        return self.applies(f) and not pinned(f)
+
+
 def _approach_applies(f: Features) -> bool:
     """A ball seen and not held, the robot not stalled.
 
@@ -402,6 +467,11 @@ def _in_danger(f: Features) -> bool:
 def _in_clearing_domain(f: Features) -> bool:
     """The ball held in danger near the own goal, with the own goal behind."""
     return _in_danger(f) and abs(f.own_goal_angle) >= CLEAR_ARC
+
+
+def _in_shot_domain(f: Features) -> bool:
+    """The ball held in range of the goal."""
+    return f.ball_in_fingers and f.goal_dist < SHOOT_DISTANCE
 
 
 def _in_dribble_domain(f: Features) -> bool:
@@ -486,20 +556,20 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('turnBall', (_TURN_AIM, _OMEGA, _V),
           v_levels=(0.1, 0.2, 0.3), omega_levels=(-0.25, -0.15, -0.05, 0.0, 0.05, 0.15, 0.25),
           kick=False,
-          applicable=_in_turn_domain,
+          applicable=Unpinned(_in_turn_domain),
           success=lambda f, p: f.ball_in_fingers and abs(aim_angle(f)) < AIMED,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='turnBall', max_cycles=100),
     Skill('dribbleBall', (Dimension('goal_dist', 0.0, 9.0, 9),
                           Dimension('aim_angle', -PI, PI, 12, wrap=True), _DRIBBLE_OMEGA),
           v_levels=(0.3, 0.6, 0.8), omega_levels=(-0.3, -0.1, 0.0, 0.1, 0.3), kick=False,
-          applicable=_in_dribble_domain,
+          applicable=Unpinned(_in_dribble_domain),
           success=_shot_position,
           failure=lambda f, p: not f.ball_in_fingers,
           scenario='dribbleBall', max_cycles=150),
     Skill('shootGoal', (*_SHOT_AIM, _HELD_SPEED),
           v_levels=(0.0, 0.6), omega_levels=(-0.2, -0.07, 0.0, 0.07, 0.2), kick=True,
-          applicable=lambda f: f.ball_in_fingers and f.goal_dist < SHOOT_DISTANCE,
+          applicable=Unpinned(_in_shot_domain),
           success=_scored,
           failure=_shot_missed,
           scenario='shootGoalUnderWay', max_cycles=150, pretrain_factor=16,
@@ -507,16 +577,16 @@ SKILLS: dict[str, Skill] = {s.name: s for s in (
     Skill('shootAway', (Dimension('own_goal_angle', -PI, PI, 12, wrap=True),
                         Dimension('own_goal_dist', 0.0, DANGER_DISTANCE, 6)),
           v_levels=(0.0, 0.1), omega_levels=(-0.22, -0.1, 0.0, 0.1, 0.22), kick=True,
-          applicable=_in_clearing_domain,
+          applicable=Unpinned(_in_clearing_domain),
           success=_cleared,
           failure=_clearance_failed,
           scenario='shootAway', max_cycles=120, kick_ends_choice=True),
     Skill('freeFromStall', FREE_DIMS,
           v_levels=(-0.5, 0.0, 0.5), omega_levels=(-0.5, 0.0, 0.5), kick=False,
-          applicable=lambda f: f.stalled,
+          applicable=_stalled_or_pinned,
           success=_free_to_go_on,
           failure=lambda f, p: False,
-          scenario='freeFromStallBlocked', max_cycles=60, table_size=2**15),
+          scenario='freeFromStallPinned', max_cycles=60, table_size=2**15),
 )}
 """The skills by the paper's names, in the selector's fixed order."""
 SKILL_NAMES = tuple(SKILLS)

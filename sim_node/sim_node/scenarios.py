@@ -400,19 +400,36 @@ def _ball_behind(world: World, kx: float, ky: float,
     return (bx, by) if _ball_fits(world, bx, by) or on_line else None
 
 
-def _stalled_at_keeper(world: World, behind_share: float) -> None:
+PINNED_SHARE = 0.4
+"""Share of ``free_from_stall_or_pinned``'s run-ins at the keeper made with the ball between the
+fingers, pinned against the keeper at the end: in fig1's game the shots and turns so pinned in
+front of the goal took 4 of the 5 timeouts (seeds 0-1, last 100 episodes)."""
+PINNED_BEARING = 0.15
+"""Largest bearing of the keeper's centre from the learner's heading as a pinned run-in
+starts, rad: the ball driven straight into the keeper, not past it."""
+PINNED_SPEED = 0.6
+"""Speed of a pinned run-in, as a fraction of the top speed: the hand-coded dribble's, which
+keeps the ball in the fingers until it meets the keeper."""
+
+
+def _stalled_at_keeper(world: World, behind_share: float, pinned_share: float = 0.0) -> None:
     """The learner driven at a static goalkeeper from the field at full speed until it stalls.
 
     ``World.press`` leaves it pressed against the keeper, as the game's stalls in front of the
-    goal come about. In ``behind_share`` of the executions the ball lies behind the keeper,
-    where the robot was driving to; otherwise in the field, out of the way (with a share of 0
-    nothing more is drawn than before there was one).
+    goal come about. In ``pinned_share`` of the executions it drove with the ball between its
+    fingers (at ``PINNED_SPEED``), which ends pinned against the keeper; of the others, in
+    ``behind_share`` the ball lies behind the keeper, where the robot was driving to, and
+    otherwise in the field, out of the way (with shares of 0 nothing more is drawn than before
+    there were any).
     """
     kx, ky, kr = _place_goalkeeper(world)
     f, rc = world.config.field, world.config.robot
-    behind = behind_share > 0 and world.rng.random() < behind_share
-    if not behind:
+    with_ball = pinned_share > 0 and world.rng.random() < pinned_share
+    behind = not with_ball and behind_share > 0 and world.rng.random() < behind_share
+    if not (behind or with_ball):
         world.place_ball(*_ball_spot(world, (-4.0, 1.5)))
+    bearing, speed = ((PINNED_BEARING, PINNED_SPEED * rc.max_v) if with_ball
+                      else (PRESS_BEARING, rc.max_v))
     for _ in range(_MAX_TRIES):
         towards = _uniform(world, -math.pi / 2, math.pi / 2)
         ball = _ball_behind(world, kx, ky, towards) if behind else None
@@ -423,21 +440,24 @@ def _stalled_at_keeper(world: World, behind_share: float) -> None:
             continue
         if ball is not None:
             world.place_ball(*ball)
-        theta = towards + _uniform(world, -PRESS_BEARING, PRESS_BEARING)
+        theta = towards + _uniform(world, -bearing, bearing)
         world.place_robot(world.learner, x, y, theta)
-        stalled = world.press(world.learner, rc.max_v, PRESS_CYCLES)
+        if with_ball:
+            world.place_ball(*world.ball_in_front(world.learner))
+        stalled = world.press(world.learner, speed, PRESS_CYCLES)
         lx, ly, _ = world.learner.pose
-        if stalled and math.hypot(lx - kx, ly - ky) < kr + rc.radius:  # at the keeper
+        at_keeper = math.hypot(lx - kx, ly - ky) < kr + rc.radius
+        if stalled and at_keeper and (not with_ball or world.holds_ball(world.learner)):
             return
     raise RuntimeError(f'no stall at the keeper in {_MAX_TRIES} run-ins')
 
 
-def _at_wall_or_keeper(world: World, behind_share: float) -> None:
+def _at_wall_or_keeper(world: World, behind_share: float, pinned_share: float = 0.0) -> None:
     """``free_from_stall``, or in ``KEEPER_STALL_SHARE`` of the executions at the keeper."""
     if world.rng.random() >= KEEPER_STALL_SHARE:
         free_from_stall(world)
         return
-    _stalled_at_keeper(world, behind_share)
+    _stalled_at_keeper(world, behind_share, pinned_share)
 
 
 def free_from_stall_or_keeper(world: World) -> None:
@@ -456,6 +476,15 @@ def free_from_stall_or_blocked(world: World) -> None:
     as in the game, where getting free is getting round it.
     """
     _at_wall_or_keeper(world, BALL_BEHIND_SHARE)
+
+
+def free_from_stall_or_pinned(world: World) -> None:
+    """``free_from_stall_or_blocked`` with the ball pinned against the keeper in some stalls.
+
+    In ``PINNED_SHARE`` of the stalls at the keeper the robot drove the ball into it: getting
+    free is leaving the ball and coming at it from where it is not pushed into the keeper.
+    """
+    _at_wall_or_keeper(world, BALL_BEHIND_SHARE, PINNED_SHARE)
 
 
 def goalkeeper_game(world: World) -> None:
@@ -509,6 +538,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario('freeFromStallBlocked', 'get free from a wall, in half the executions from the '
              'goalkeeper it was driven into, most often with the ball behind it', 10.0,
              free_from_stall_or_blocked),
+    Scenario('freeFromStallPinned', 'get free from a wall, in half the executions from the '
+             'goalkeeper it was driven into, with the ball pinned against it or behind it',
+             10.0, free_from_stall_or_pinned),
     Scenario('goalkeeper', 'game against a static goalkeeper', 60.0, goalkeeper_game),
     Scenario('handcoded', 'game against the hand-coded player', 60.0, handcoded_game),
 )}

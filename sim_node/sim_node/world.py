@@ -263,6 +263,10 @@ class World:
         d = self.config.robot.front + self.config.ball.radius + 0.005
         return x + d * math.cos(theta), y + d * math.sin(theta)
 
+    def holds_ball(self, robot: Robot) -> bool:
+        """Whether the ball sits between a robot's fingers now (true pose, not perceived)."""
+        return self._in_fingers(robot.pose, self.ball.position)
+
     def start_episode(self, reason: EpisodeEnd = EpisodeEnd.RESET) -> WorldModel:
         """Count a new episode (after the scenario placed everything) and observe it.
 

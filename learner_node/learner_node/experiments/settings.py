@@ -37,6 +37,7 @@ from learner_node.skill_variants import (
     FREE_BACKS_OFF,
     FREE_BY_POSE,
     FREE_BY_POSE_AT_KEEPER,
+    PINNED_PLAYS_ON,
     SHOOT_AT_REST,
     SHOOT_AWAY_FACING_ANYWHERE,
     SHOT_BLOCKED_RUNS_ON,
@@ -287,6 +288,7 @@ VARIANTS: dict[str, dict[str, Setting]] = {
         'kicks_blocked_run_on': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('shootGoal', SHOT_BLOCKED_RUNS_ON),
                              ('shootAway', CLEARANCE_BLOCKED_RUNS_ON)))),
+        'pinned_plays_on': Setting('goalkeeper', AgentConfig(skill_overrides=PINNED_PLAYS_ON)),
         'free_by_pose': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BY_POSE),))),
         'free_by_pose_at_keeper': Setting('goalkeeper', AgentConfig(
