@@ -99,11 +99,11 @@ def test_an_incompatible_checkpoint_is_refused(tmp_path: Path) -> None:
 def test_a_checkpoint_of_the_old_skill_definitions_is_refused(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch
                                                                ) -> None:
-    path = tmp_path / 'v8.npz'
-    monkeypatch.setattr(checkpoint, 'VERSION', 8)
+    path = tmp_path / 'v9.npz'
+    monkeypatch.setattr(checkpoint, 'VERSION', 9)
     save(HierarchicalAgent(), path)
     monkeypatch.undo()
-    with pytest.raises(CheckpointError, match=r'version 8, this learner reads version 9 .*'
+    with pytest.raises(CheckpointError, match=r'version 9, this learner reads version 10 .*'
                                               'pre-train again'):
         load(HierarchicalAgent(), path)
 
