@@ -139,8 +139,8 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
                          out=tmp_path)
     directory = tmp_path / 'skills'
     assert summary['seeds'] == [3, 4]
-    assert {f.name for f in directory.iterdir()} == {'seed3.json', 'seed4.json',
-                                                      'summary.json', 'skills.png'}
+    assert {f.name for f in directory.iterdir()} == {  # seeds 3 on, beside any of 0 on
+        'seed3.json', 'seed4.json', 'summary_seed_base3.json', 'skills_seed_base3.png'}
     assert set(summary['game']) == {'all_handcoded', 'all_learned',
                                     *(f'only_{n}' for n in SKILL_NAMES)}
     assert len(summary['claims']) == 3 + len(SKILL_NAMES)
@@ -152,7 +152,7 @@ def test_the_skills_experiment_writes_its_measures_and_targets(tmp_path: Path) -
     assert set(summary['claims'][1]['numbers']) == {f'only_{SKILL_NAMES[0]}', 'all_handcoded'}
     rates = summary['scenarios']['approachBall']['handcoded']['success_rate']
     assert all(0.0 <= r <= 1.0 for r in rates['values'])
-    assert json.loads((directory / 'summary.json').read_text()) == json.loads(
+    assert json.loads((directory / 'summary_seed_base3.json').read_text()) == json.loads(
         json.dumps(summary))
     # A seed fixes its measures, in any process.
     again = run_skills([4], pretrain=5, executions=3, episodes=2, workers=1,
@@ -466,6 +466,26 @@ def test_a_stopped_run_resumes_and_bad_files_are_named(tmp_path: Path) -> None:
     bad.write_text('episode,return\n1,2\n')
     with pytest.raises(ValueError, match=r'handcoded_seed0\.csv'):
         read_results(directory, 'fig1', 1)
+
+
+def test_two_sets_of_seeds_in_one_directory_keep_their_summaries_and_resume(
+        tmp_path: Path) -> None:
+    """Seeds 1 on beside seeds 0 on: neither's summary or figure is overwritten.
+
+    Resuming either plays nothing again.
+    """
+    first = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                           pretrain_executions=5)
+    other = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                           pretrain_executions=5, seed_base=1)
+    directory = tmp_path / 'fig1'
+    assert json.loads((directory / 'summary.json').read_text())['claims'] == first['claims']
+    assert json.loads((directory / 'summary_seed_base1.json').read_text())['seed_base'] == 1
+    assert (directory / 'fig1.png').is_file() and other['plot'].endswith('fig1_seed_base1.png')
+    for base, summary in ((0, first), (1, other)):
+        resumed = run_experiment('fig1', seeds=1, episodes=3, workers=1, out=tmp_path,
+                                 pretrain_executions=5, seed_base=base, resume=True)
+        assert resumed['resumed_tasks'] == 3 and resumed['claims'] == summary['claims']
 
 
 def test_a_crossed_learner_plays_with_the_other_learners_selector() -> None:

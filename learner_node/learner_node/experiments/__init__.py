@@ -31,11 +31,12 @@ Each (variant, seed) is one task, run in worker processes (``--workers``) or as 
 world ``seed``, game world ``seed + 1000``, agent ``seed``), so a run is reproducible whatever
 runs it and however many workers there are. Outputs in ``--out/NAME/``: one CSV per task
 (``trainer.CSV_FIELDS``), written as the task ends; ``run.json`` (what the episodes are of,
-the finished tasks and their seconds, so ``--resume`` can go on after a stop); ``summary.json``
-(every claim, its numbers, the test used, whether it holds, the paper's numbers, and how each
-learner's skills fare in the game); and a PNG in the paper's style (mean over seeds of the
-100-episode moving mean, shaded 95 % confidence band, the baseline as a line; bars with 95 %
-intervals for table1 and goals).
+the finished tasks of every set of seeds and their seconds, so ``--resume`` can go on after a
+stop); ``summary.json`` (every claim, its numbers, the test used, whether it holds, the
+paper's numbers, and how each learner's skills fare in the game); and a PNG in the paper's
+style (mean over seeds of the 100-episode moving mean, shaded 95 % confidence band, the
+baseline as a line; bars with 95 % intervals for table1 and goals). Seeds from N > 0 on name
+their summary and PNG with ``_seed_base<N>``, beside those of seeds 0 on.
 
 The package along those seams: ``settings`` (what each experiment plays), ``pretraining``
 (pre-trained agents shared between the tasks of a seed, in ``--out/pretrained/``), ``runner``

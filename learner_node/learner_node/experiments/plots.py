@@ -81,9 +81,10 @@ GREEDY_TITLES = {'crossed': "fig1's learners crossed: whose skills, whose select
 """The experiments drawn as bars of their variants' greedy return, with their titles."""
 
 
-def plot_experiment(name: str, results: Results, summary: dict, directory: Path) -> Path:
-    """The experiment's PNG in the paper's style."""
-    path = directory / f'{name}.png'
+def plot_experiment(name: str, results: Results, summary: dict, directory: Path,
+                    suffix: str = '') -> Path:
+    """The experiment's PNG in the paper's style, ``directory/<name><suffix>.png``."""
+    path = directory / f'{name}{suffix}.png'
     if name == 'fig1':
         return plot_curves(_smoothed_returns(results, ['skills_and_selection', 'selection_only']),
                            handcoded_baseline(results), RETURN_LABEL, path,

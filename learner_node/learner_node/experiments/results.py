@@ -38,6 +38,20 @@ def task_file(variant: str, seed: int) -> str:
     return f'{variant}_seed{seed}.csv'
 
 
+def seed_set_suffix(seed_base: int) -> str:
+    """What names a set of seeds' outputs beside those of seeds 0 on: '' or ``_seed_base<N>``.
+
+    A directory holds the CSVs of every seed played in it, but each set's summary and figure
+    on its own, so that checking seeds 10-19 does not overwrite what seeds 0-9 showed.
+    """
+    return f'_seed_base{seed_base}' if seed_base else ''
+
+
+def summary_file(seed_base: int) -> str:
+    """The file name of the summary of the seeds from ``seed_base`` on (``seed_set_suffix``)."""
+    return f'summary{seed_set_suffix(seed_base)}.json'
+
+
 def read_results(directory: Path, experiment: str, seeds: int, seed_base: int = 0,
                  variants: Sequence[str] | None = None) -> Results:
     """The episodes of an experiment's tasks (seeds ``seed_base`` on) from their CSVs.

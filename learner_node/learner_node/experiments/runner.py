@@ -19,7 +19,13 @@ from learner_node.experiments.executors import Executor, ExperimentError, PoolEx
 from learner_node.experiments.plots import plot_experiment
 from learner_node.experiments.pretraining import shared_pretraining
 from learner_node.experiments.progress import Progress
-from learner_node.experiments.results import Results, read_results, task_file
+from learner_node.experiments.results import (
+    Results,
+    read_results,
+    seed_set_suffix,
+    summary_file,
+    task_file,
+)
 from learner_node.experiments.settings import DERIVED, VARIANTS, Task, play
 from learner_node.trainer import summary_row, write_csv
 from worldmodel_node.atomic import atomic_path
@@ -54,11 +60,17 @@ def run_jobs(name: str, executor: Executor, function: Callable[[J], R], jobs: Se
 
 
 RUN_FILE = 'run.json'
-"""What a directory's episodes are of (seeds, episodes, pre-training) and each task's seconds."""
+"""What a directory's episodes are of (experiment, episodes, pre-training) and the seconds of
+each task finished with them, of every set of seeds played there."""
 
 
 def _load_run(directory: Path, run: dict) -> dict[str, float | None]:
-    """The finished tasks (CSV file -> seconds it took) of an earlier run of the same kind."""
+    """The finished tasks (CSV file -> seconds it took) of earlier runs of the same kind.
+
+    Tasks of other seeds (another ``--seed-base`` or ``--seeds``) are of the same kind and
+    kept: a task is its variant and seed, played for the same episodes after the same
+    pre-training.
+    """
     try:
         done = json.loads((directory / RUN_FILE).read_text())
     except (OSError, ValueError):
@@ -106,13 +118,12 @@ def _run_tasks(name: str, seeds: int, episodes: int, executor: Executor, directo
     ``pretrained_dir`` (None: each pre-trains its own). Returns the episodes and the run
     record.
     """
-    run = {'experiment': name, 'seeds': seeds, 'seed_base': seed_base, 'episodes': episodes,
-           'pretrain_executions': pretrain_executions}
-    task_seconds = _load_run(directory, run) if resume else {}
+    run = {'experiment': name, 'episodes': episodes, 'pretrain_executions': pretrain_executions}
+    task_seconds = _load_run(directory, run)
     # Variant after variant: the first variant's tasks pre-train each seed, the others load it.
     tasks = [Task(name, variant, seed, episodes, pretrain_executions, pretrained_dir)
              for variant in variants for seed in range(seed_base, seed_base + seeds)]
-    todo = [t for t in tasks if task_file(t.variant, t.seed) not in task_seconds]
+    todo = [t for t in tasks if not resume or task_file(t.variant, t.seed) not in task_seconds]
     _save_run(directory, run, task_seconds)
 
     def keep(task: Task, rows: list[list], seconds: float) -> None:
@@ -166,8 +177,9 @@ def run_experiment(name: str, seeds: int, episodes: int, workers: int, out: Path
                    **record)
     directory = out / name
     directory.mkdir(parents=True, exist_ok=True)
-    summary['plot'] = str(plot_experiment(name, results, summary, directory))
+    summary['plot'] = str(plot_experiment(name, results, summary, directory,
+                                          seed_set_suffix(seed_base)))
     summary['wall_seconds'] = round(time.monotonic() - start, 1)
-    with atomic_path(directory / 'summary.json') as tmp:
+    with atomic_path(directory / summary_file(seed_base)) as tmp:
         tmp.write_text(json.dumps(summary, indent=2) + '\n')
     return summary

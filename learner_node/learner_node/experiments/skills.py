@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from learner_node.experiments.decomposition import GameExecutions, measure
 from learner_node.experiments.executors import Executor, ExperimentError, PoolExecutor
 from learner_node.experiments.pretraining import shared_pretraining
+from learner_node.experiments.results import seed_set_suffix, summary_file
 from learner_node.experiments.runner import run_jobs
 from learner_node.plots import save_png
 from learner_node.skills import SKILL_NAMES
@@ -159,6 +160,9 @@ def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, 
                out: Path, executor: Executor | None = None) -> dict:
     """Measure every seed, then summarise and plot; the summary.
 
+    The summary and figure of a set of seeds from k > 0 on carry the suffix ``_seed_base<k>``
+    (``seed_set_suffix``), beside those of seeds 0 on.
+
     The seeds run on ``executor`` (entered by the caller), by default ``workers`` local
     processes. ExperimentError naming the seeds that failed, after the others ended.
     """
@@ -185,6 +189,6 @@ def run_skills(seeds: list[int], pretrain: int, executions: int, episodes: int, 
     summary.update(pretrain_executions=pretrain, scenario_executions=executions,
                    game_episodes=episodes, executor=executor.description,
                    wall_seconds=round(time.monotonic() - started, 1))
-    _write_json(directory / 'summary.json', summary)
-    plot(summary, directory / 'skills.png')
+    _write_json(directory / summary_file(seeds[0]), summary)
+    plot(summary, directory / f'skills{seed_set_suffix(seeds[0])}.png')
     return summary
