@@ -234,7 +234,8 @@ def holding_at_keeper(opp_dist: float, opp_angle: float = 0.0) -> Features:
     """The ball held 1.2 m in front of the goal, facing it, the keeper ahead."""
     return Features(x=3.3, y=0.0, theta=0.0, ball_visible=True, ball_in_fingers=True,
                     ball_dist=0.33, goal_dist=1.2, goal_left_angle=0.7, goal_right_angle=-0.7,
-                    opp_visible=True, opp_dist=opp_dist, opp_angle=opp_angle)
+                    own_goal_dist=7.8, own_goal_angle=math.pi, opp_visible=True,
+                    opp_dist=opp_dist, opp_angle=opp_angle)
 
 
 def test_a_ball_held_against_the_keeper_ahead_is_pinned_and_only_freeing_applies() -> None:
@@ -247,6 +248,9 @@ def test_a_ball_held_against_the_keeper_ahead_is_pinned_and_only_freeing_applies
         assert SKILLS['shootGoal'].applicable(free)
         assert not SKILLS['freeFromStall'].applicable(free)
     assert not pinned(Features(ball_in_fingers=False, opp_visible=True, opp_dist=0.7))
+    # The hand-coded choice over the learned domains picks it too, stalled or not.
+    learned = select_skill(against, lambda name, g: SKILLS[name].applicable(g))
+    assert learned == 'freeFromStall' and select_skill(against) == 'shootGoal'
 
 
 def test_a_freed_robot_goes_on_only_where_the_ball_is_not_pushed_into_the_keeper() -> None:

@@ -111,7 +111,9 @@ def select_skill(f: Features, applies: Callable[[str, Features], bool] | None = 
 
     ``applies(name, f)`` says whether a skill may be chosen there (None, the hand-coded
     player's own choice: every skill). A rule whose skill may not is passed over and the next
-    rule decides; dribbleBall, the last, is chosen when no other is.
+    rule decides; dribbleBall, the last, is chosen when no other is, or where it may not either,
+    the first skill that may (freeFromStall with the ball pinned against an opponent, where a
+    learned freeFromStall applies unstalled).
     """
 
     def ok(name: str) -> bool:
@@ -130,7 +132,9 @@ def select_skill(f: Features, applies: Callable[[str, Features], bool] | None = 
         return 'shootGoal'
     if abs(aim_angle(f)) > math.radians(20.0) and ok('turnBall'):
         return 'turnBall'
-    return 'dribbleBall'
+    if ok('dribbleBall'):
+        return 'dribbleBall'
+    return next((name for name in SKILLS if ok(name)), 'dribbleBall')
 
 
 class HandCodedPlayer:
