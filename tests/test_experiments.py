@@ -644,4 +644,5 @@ def test_a_stopped_experiment_ends_its_workers_with_it(spawn: Callable[..., Chil
     text = run.output()
     assert 'experiment: stopped; the tasks that finished are kept in' in text
     assert 'Traceback' not in text, text
-    assert json.loads((tmp_path / 'fig1' / 'run.json').read_text())['seeds'] == 2
+    record = json.loads((tmp_path / 'fig1' / 'run.json').read_text())
+    assert record['experiment'] == 'fig1' and record['episodes'] == 5000  # kept for --resume
