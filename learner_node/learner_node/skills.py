@@ -222,16 +222,28 @@ PIN_CLEARANCE = 0.5 * RobotConfig().width + BallConfig().radius
 ball's path, m (0.36: its half width and the ball's radius)."""
 
 
+def _opponent_on_ball_line(f: Features) -> tuple[float, float] | None:
+    """An opponent within ``WAY_RANGE`` in the frame of the line to a ball not held.
+
+    (along, across) in metres, along the line from the robot to the ball and off it; None when
+    ``_obstacle_from_ball`` finds none (none that near, the ball not seen or held).
+    """
+    bearing = _obstacle_from_ball(f)
+    if bearing == PI:
+        return None
+    return f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
+
+
 def _way_to_ball_blocked(f: Features) -> bool:
     """An opponent between the robot and a ball it does not hold, in the way to it.
 
     Within ``WAY_RANGE``, nearer along the line to the ball than the ball and within
     ``WAY_CLEARANCE`` of it: the approach from here stalls against it again.
     """
-    bearing = _obstacle_from_ball(f)
-    if bearing == PI:
+    opponent = _opponent_on_ball_line(f)
+    if opponent is None:
         return False
-    along, across = f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
+    along, across = opponent
     return 0.0 < along < f.ball_dist and abs(across) < WAY_CLEARANCE
 
 
@@ -241,10 +253,10 @@ def _ball_against_opponent(f: Features) -> bool:
     Approached along this line, the ball is pushed into the opponent and pinned there
     (``pinned``).
     """
-    bearing = _obstacle_from_ball(f)
-    if bearing == PI:
+    opponent = _opponent_on_ball_line(f)
+    if opponent is None:
         return False
-    along, across = f.opp_dist * math.cos(bearing), f.opp_dist * math.sin(bearing)
+    along, across = opponent
     return f.ball_dist <= along < f.ball_dist + PIN_REACH and abs(across) < PIN_CLEARANCE
 
 

@@ -380,7 +380,7 @@ class World:
         if self.time < robot.kick_ready_at - 1e-9:
             return
         robot.kick_ready_at = self.time + robot.kicker.recharge
-        if not self._in_fingers(robot.pose, self.ball.position):
+        if not self.holds_ball(robot):
             return
         k = robot.kicker
         direction = robot.body.angle + self.noise.normal(k.direction_sigma)
