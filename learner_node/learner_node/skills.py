@@ -141,6 +141,11 @@ def _reach_time(f: Features) -> float:
     return min(REACH_TIME_LIMIT, max(0.0, f.ball_dist - REACH_DISTANCE) / f.v)
 
 
+def _finger_gap(f: Features) -> float:
+    """How far the ball lies beyond the reach of the fingers, m (0 once they reach it)."""
+    return max(0.0, f.ball_dist - REACH_DISTANCE)
+
+
 WALL_AHEAD_LIMIT = 2.0
 """``wall_ahead`` of a robot heading nowhere near a wall (m): beyond every tile."""
 _FIELD = FieldConfig()
@@ -290,8 +295,9 @@ def _obstacle_dist(f: Features) -> float:
 
 _DERIVED: dict[str, Callable[[Features], float]] = {
     'wall_ahead': _wall_ahead, 'wall_behind': _wall_behind, 'obstacle_angle': _obstacle_angle,
-    'reach_time': _reach_time, 'aim_angle': aim_angle, 'obstacle_bearing': _obstacle_bearing,
-    'obstacle_dist': _obstacle_dist, 'obstacle_from_ball': _obstacle_from_ball}
+    'reach_time': _reach_time, 'finger_gap': _finger_gap, 'aim_angle': aim_angle,
+    'obstacle_bearing': _obstacle_bearing, 'obstacle_dist': _obstacle_dist,
+    'obstacle_from_ball': _obstacle_from_ball}
 """Skill features computed from the learner's features; any other name is a field of them."""
 
 

@@ -20,10 +20,12 @@ from learner_node.hierarchy import (
 )
 from learner_node.skill_variants import (
     APPROACH_ANY_SPEED,
+    APPROACH_ARRIVAL_LEVEL,
     APPROACH_BEARING_FINE,
     APPROACH_BLIND_NEAR_KEEPER,
     APPROACH_BLIND_TO_REACH,
     APPROACH_DRIVES_ON,
+    APPROACH_FINGER_GAP,
     APPROACH_FITTED,
     APPROACH_FIVE_BUDGETS,
     APPROACH_FIXED_TURNS,
@@ -43,6 +45,7 @@ from learner_node.skill_variants import (
     SHOT_BLOCKED_RUNS_ON,
     TURN_DRIVES_ON,
     TURN_SEES_WALL,
+    TURN_SPEED_FITTED,
 )
 from learner_node.skills import SKILL_NAMES
 from learner_node.trainer import train
@@ -293,6 +296,13 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('freeFromStall', FREE_BY_POSE),))),
         'free_by_pose_at_keeper': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BY_POSE_AT_KEEPER),))),
+        # tried in their scenarios with tools/skill_scan.py, not adopted (README)
+        'approach_finger_gap': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_FINGER_GAP),))),
+        'approach_arrival_level': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_ARRIVAL_LEVEL),))),
+        'turn_speed_fitted': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('turnBall', TURN_SPEED_FITTED),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
