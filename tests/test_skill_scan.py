@@ -10,7 +10,7 @@ from types import ModuleType
 
 import pytest
 
-from learner_node.skill_variants import APPROACH_COARSE_NEAR, TURN_SPEED_FITTED
+from learner_node.skill_variants import APPROACH_FINGER_GAP, TURN_SPEED_FITTED
 from learner_node.skills import SKILLS
 
 TOOL = Path(__file__).resolve().parent.parent / 'tools' / 'skill_scan.py'
@@ -27,7 +27,7 @@ def _tool() -> ModuleType:
 def test_a_skills_designs_are_the_adopted_one_and_the_ablations_that_replace_it_alone() -> None:
     found = _tool().designs('approachBall')
     assert found['all_changes'] is SKILLS['approachBall']
-    assert found['approach_coarse_near_ball'] is APPROACH_COARSE_NEAR
+    assert found['approach_finger_gap'] is APPROACH_FINGER_GAP
     # a variant that replaces two skills is not approachBall's alone
     assert 'approach_any_speed_turn_drives_on' not in found
     assert _tool().designs('turnBall')['turn_speed_fitted'] is TURN_SPEED_FITTED
@@ -36,9 +36,9 @@ def test_a_skills_designs_are_the_adopted_one_and_the_ablations_that_replace_it_
 def test_designs_meet_the_hand_coded_skill_on_the_same_starts() -> None:
     tool = _tool()
     adopted = tool.scan(SKILLS['approachBall'], seed=2, executions=10, starts=6)
-    coarse = tool.scan(APPROACH_COARSE_NEAR, seed=2, executions=10, starts=6)
+    gap = tool.scan(APPROACH_FINGER_GAP, seed=2, executions=10, starts=6)
     # the same starts and conditions: the hand-coded approach does the same from each
-    assert adopted.handcoded == coarse.handcoded
+    assert adopted.handcoded == gap.handcoded
     assert len(adopted.learned) == 6 and 0.0 <= adopted.success[0] <= 1.0
     learned, handcoded = adopted.cycles
     if adopted.success[0] > 0:

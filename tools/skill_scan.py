@@ -12,7 +12,7 @@ one-sided t-test that the design's ratio is lower than the adopted one's (over t
 both won at least once). A quick look at a skill's design before its game is measured (about
 17 s a seed and design for approachBall, 10 for turnBall). Run it from the repository root:
 
-    .venv/bin/python tools/skill_scan.py approachBall --variants approach_coarse_near_ball --seeds 10
+    .venv/bin/python tools/skill_scan.py approachBall --variants approach_finger_gap --seeds 10
 
 (``--variants`` defaults to every variant of the skill; ``--seed-base N`` starts at seed N.)
 """

@@ -16,7 +16,7 @@ from learner_node.skills import (
     _SHOT_AIM,
     _TURN_AIM,
     _V,
-    APPROACH_DIMS_COARSE_NEAR,
+    APPROACH_DIMS,
     APPROACH_DIMS_NO_REACH,
     FREE_DIMS_NO_BALL,
     PI,
@@ -113,9 +113,15 @@ APPROACH_ANY_SPEED = replace(SKILLS['approachBall'],
 """approachBall done once the ball is between the fingers, at any speed: the skills that take
 over slow down themselves (with ``TURN_DRIVES_ON``, the ablation's
 ``approach_any_speed_turn_drives_on``)."""
-APPROACH_COARSE_NEAR = replace(SKILLS['approachBall'], dims=APPROACH_DIMS_COARSE_NEAR)
-"""approachBall before it saw the last metre to the fingers, its speed tiled over +-1 m/s (the
-ablation's ``approach_coarse_near_ball``; README, "Why approachBall is slower")."""
+APPROACH_FINGER_GAP = replace(SKILLS['approachBall'], dims=(
+    APPROACH_DIMS[0], _AHEAD, Dimension('v', 0.0, 1.0, 4), APPROACH_DIMS[3],
+    Dimension('finger_gap', 0.0, 1.0, 5)))
+"""Tried, not adopted (README, "Why approachBall is slower"; the ablation's
+``approach_finger_gap``): the last metre to the fingers in 0.2 m tiles (``finger_gap``), and the
+speed over the 0-1 m/s the approach commands, where a robot creeping up to the ball sees neither
+its reach time (beyond every tile) nor its distance (inside one 0.5 m tile). In its scenario
+1.18x the hand-coded cycles against 1.24x (10 seeds, ``tools/skill_scan.py``, paired p = 0.08);
+in fig1's game level (+79.1 against +78.3 over the last 100, p = 0.22)."""
 APPROACH_ARRIVAL_LEVEL = replace(SKILLS['approachBall'], v_levels=(0.0, 0.3, 0.5, 1.0))
 """Tried in its scenario, not adopted (the ablation's ``approach_arrival_level``): a speed level
 of 0.5 m/s, two noise sigmas of the measured speed below the hand-over's 0.6, instead of 0.6,

@@ -534,21 +534,11 @@ tiles, where the answer is the same: turn hard."""
 APPROACH_DIMS_NO_REACH = (Dimension('ball_dist', 0.0, 6.0, 12), _AHEAD, _V)
 """approachBall's features before it saw its reach time: the ball's distance in 0.5 m tiles over
 the camera's range, its bearing, the robot's speed."""
-_REACH_TIME = Dimension('reach_time', 0.0, 1.6, 8)
-APPROACH_DIMS_COARSE_NEAR = (*APPROACH_DIMS_NO_REACH, _REACH_TIME)
-"""approachBall's features before it saw the last metre to the fingers:
-``APPROACH_DIMS_NO_REACH`` and ``reach_time``, the seconds until its fingers reach the ball at
-its speed, in 0.2 s tiles: when to brake. Braking from 1 m/s to a hand-over takes 0.16 m, inside
-one of the distance's 0.5 m tiles, so the approach blind to it compromised on a speed (0.57 m/s
-on average in its scenario, the hand-coded 0.86)."""
-APPROACH_DIMS = (APPROACH_DIMS_NO_REACH[0], _AHEAD, Dimension('v', 0.0, 1.0, 4), _REACH_TIME,
-                 Dimension('finger_gap', 0.0, 1.0, 5))
-"""approachBall's features: the ball's distance and bearing, its speed over the 0-1 m/s it
-commands (0.25 m/s tiles), ``reach_time``, and the last metre to the fingers in 0.2 m tiles
-(``finger_gap``). A robot creeping up to the ball sees neither its reach time (beyond every
-tile when slow) nor its distance (inside one 0.5 m tile); with a speed tiled over +-1 m/s, half
-of its tiles lay over speeds it never drives. In its scenario 1.18x the hand-coded cycles
-against 1.24x (README, "Why approachBall is slower")."""
+APPROACH_DIMS = (*APPROACH_DIMS_NO_REACH, Dimension('reach_time', 0.0, 1.6, 8))
+"""approachBall's features: ``APPROACH_DIMS_NO_REACH`` and ``reach_time``, the seconds until
+its fingers reach the ball at its speed, in 0.2 s tiles: when to brake. Braking from 1 m/s to a
+hand-over takes 0.16 m, inside one of the distance's 0.5 m tiles, so the approach blind to it
+compromised on a speed (0.57 m/s on average in its scenario, the hand-coded 0.86)."""
 APPROACH_STEER_GAINS = (0.0, 1.5, 3.0, 6.0)
 """approachBall's turns: gains on the ball's bearing, rad/s per radian (the hand-coded approach
 steers with 3). With seven fixed turn rates (``APPROACH_FIXED_TURNS``) it zigzagged from afar,

@@ -24,8 +24,8 @@ from learner_node.skill_variants import (
     APPROACH_BEARING_FINE,
     APPROACH_BLIND_NEAR_KEEPER,
     APPROACH_BLIND_TO_REACH,
-    APPROACH_COARSE_NEAR,
     APPROACH_DRIVES_ON,
+    APPROACH_FINGER_GAP,
     APPROACH_FITTED,
     APPROACH_FIVE_BUDGETS,
     APPROACH_FIXED_TURNS,
@@ -296,9 +296,9 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('freeFromStall', FREE_BY_POSE),))),
         'free_by_pose_at_keeper': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('freeFromStall', FREE_BY_POSE_AT_KEEPER),))),
-        'approach_coarse_near_ball': Setting('goalkeeper', AgentConfig(
-            skill_overrides=(('approachBall', APPROACH_COARSE_NEAR),))),
         # tried in their scenarios with tools/skill_scan.py, not adopted (README)
+        'approach_finger_gap': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('approachBall', APPROACH_FINGER_GAP),))),
         'approach_arrival_level': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('approachBall', APPROACH_ARRIVAL_LEVEL),))),
         'turn_speed_fitted': Setting('goalkeeper', AgentConfig(
