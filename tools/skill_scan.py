@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learner_node.experiments.decomposition import MEASURED_IN
+from learner_node.experiments.decomposition import MEASURED_IN, tally
 from learner_node.experiments.settings import PRETRAIN_EXECUTIONS, VARIANTS
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, freeze
 from learner_node.skills import SKILL_NAMES, SKILLS, Skill
@@ -55,25 +55,16 @@ class Scan:
     learned: tuple[Execution, ...]
     handcoded: tuple[Execution, ...]
 
-    @staticmethod
-    def _success(runs: tuple[Execution, ...]) -> float:
-        judged = [r for r in runs if r.outcome != 'cut']
-        return sum(r.outcome == 'success' for r in judged) / len(judged) if judged else 0.0
-
-    @staticmethod
-    def _cycles(runs: tuple[Execution, ...]) -> float:
-        won = [r.cycles for r in runs if r.outcome == 'success']
-        return float(np.mean(won)) if won else float('nan')
-
     @property
     def success(self) -> tuple[float, float]:
         """Success rates of the judged executions (not cut short): learned, hand-coded."""
-        return self._success(self.learned), self._success(self.handcoded)
+        return tally(self.learned).success_rate, tally(self.handcoded).success_rate
 
     @property
     def cycles(self) -> tuple[float, float]:
         """Mean cycles of the successful executions (nan: none): learned, hand-coded."""
-        return self._cycles(self.learned), self._cycles(self.handcoded)
+        return tuple(math.nan if c is None else c for c in (
+            tally(self.learned).cycles_to_success, tally(self.handcoded).cycles_to_success))
 
     @property
     def ratio(self) -> float:
@@ -86,7 +77,7 @@ class Scan:
         """The ratio over the starts both won alone (nan: none): the same starts' cycles."""
         both = [(a.cycles, b.cycles) for a, b in zip(self.learned, self.handcoded, strict=True)
                 if a.outcome == b.outcome == 'success']
-        return sum(a for a, _ in both) / sum(b for _, b in both) if both else float('nan')
+        return sum(a for a, _ in both) / sum(b for _, b in both) if both else math.nan
 
 
 def scan(definition: Skill, seed: int, executions: int, starts: int) -> Scan:

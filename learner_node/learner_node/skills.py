@@ -130,6 +130,11 @@ REACH_TIME_LIMIT = 2.0
 """``reach_time`` of a robot standing or backing (s): beyond every tile, as one far off."""
 
 
+def _finger_gap(f: Features) -> float:
+    """How far the ball lies beyond the reach of the fingers, m (0 once they reach it)."""
+    return max(0.0, f.ball_dist - REACH_DISTANCE)
+
+
 def _reach_time(f: Features) -> float:
     """Seconds until the fingers reach the ball at the robot's speed, at most the limit.
 
@@ -138,12 +143,7 @@ def _reach_time(f: Features) -> float:
     """
     if f.v <= 0.0:
         return REACH_TIME_LIMIT
-    return min(REACH_TIME_LIMIT, max(0.0, f.ball_dist - REACH_DISTANCE) / f.v)
-
-
-def _finger_gap(f: Features) -> float:
-    """How far the ball lies beyond the reach of the fingers, m (0 once they reach it)."""
-    return max(0.0, f.ball_dist - REACH_DISTANCE)
+    return min(REACH_TIME_LIMIT, _finger_gap(f) / f.v)
 
 
 WALL_AHEAD_LIMIT = 2.0

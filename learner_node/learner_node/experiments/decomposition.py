@@ -18,7 +18,7 @@ is what even a perfect selector could not make up.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -34,7 +34,7 @@ from learner_node.hierarchy import (
     freeze,
 )
 from learner_node.skills import SKILL_NAMES, STEP_REWARD
-from learner_node.trainer import STOP, execute_skill, perceive
+from learner_node.trainer import STOP, Execution, execute_skill, perceive
 from sim_node.config import NORMAL_KICKER, KickerConfig, WorldConfig
 from sim_node.handcoded import select_skill
 from sim_node.scenarios import reset
@@ -73,7 +73,12 @@ def scenario_stats(world: World, agent: HierarchicalAgent, name: str, executions
     The scenario is the skill's own unless ``MEASURED_IN`` names another.
     """
     scenario = MEASURED_IN.get(name)
-    runs = [execute_skill(world, agent, name, handcoded, scenario) for _ in range(executions)]
+    return tally([execute_skill(world, agent, name, handcoded, scenario)
+                  for _ in range(executions)])
+
+
+def tally(runs: Sequence[Execution]) -> ScenarioStats:
+    """What executions in a scenario came to; those cut short by the episode are not judged."""
     judged = [r for r in runs if r.outcome != 'cut']
     won = [r for r in judged if r.outcome == 'success']
     return ScenarioStats(
