@@ -41,7 +41,12 @@ from learner_node.experiments import (
     summarise_table1,
 )
 from learner_node.experiments.claims import demo_window, selector_calibration, summarise_demo
-from learner_node.experiments.decomposition import handcoded_choice_returns, scenario_stats
+from learner_node.experiments.decomposition import (
+    handcoded_choice_returns,
+    measure,
+    scenario_stats,
+)
+from learner_node.experiments.pretraining import pretrained_agent
 from learner_node.experiments.progress import Progress
 from learner_node.experiments.settings import play
 from learner_node.experiments.skills import run_skills
@@ -58,6 +63,7 @@ from learner_node.stats import (
     smoothed_ratio,
 )
 from learner_node.trainer import CSV_FIELDS, play_episode
+from sim_node.config import NORMAL_KICKER, WorldConfig
 from sim_node.world import World
 from soccer_bringup.processes import Child
 from worldmodel_node.features import Features
@@ -232,6 +238,21 @@ def test_the_game_tells_where_each_skills_executions_began_and_how_they_fared(
     assert decomposition.place(Features(x=field.half_length - 0.1), field) == 'wall'
     assert decomposition.place(Features(opp_visible=True, opp_dist=0.6), field) == 'opponent'
     assert decomposition.place(Features(opp_visible=False, opp_dist=0.6), field) == 'open'
+
+
+def test_each_game_variant_of_the_skills_experiment_plays_as_if_alone() -> None:
+    """A variant's episodes are those it plays on a fresh agent: none draws what another left.
+
+    Barely pre-trained skills tie often, and their ties are the agent generator's draws.
+    """
+    seed, executions, episodes = 2, 6, 2
+    result = measure(seed, executions, 3, episodes)
+    for variant, learned in (('only_turnBall', ('turnBall',)), ('all_learned', SKILL_NAMES)):
+        agent = pretrained_agent(seed, executions, AgentConfig(), NORMAL_KICKER)
+        freeze(agent)
+        world = World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + 2000)
+        returns, _ = handcoded_choice_returns(world, agent, learned, episodes)
+        assert result['game'][variant] == float(returns.mean()), variant
 
 
 def test_every_own_goal_in_the_game_is_put_down_to_the_skill_that_ran() -> None:

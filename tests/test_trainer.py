@@ -14,12 +14,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import ROS2, wait_until
 
 from learner_node import trainer
 from learner_node.checkpoint import load
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
+from learner_node.skill_variants import APPROACH_FINGER_GAP
 from learner_node.skills import SKILLS
 from learner_node.stop import StopRequest
 from learner_node.trainer import CSV_FIELDS
@@ -113,6 +115,28 @@ def test_train_and_pretrain_stop_between_two_steps() -> None:
                              stop=after(5))
     assert list(rates) == ['searchBall']  # stopped within it, turnBall not begun
     assert rates['searchBall'].judged + rates['searchBall'].cut == 4
+
+
+def test_a_skill_pre_trains_alike_whichever_skills_come_before_it() -> None:
+    """A skill's pre-training draws are its own: alone, after others, or after another design."""
+    def turn_weights(config: AgentConfig, names: list[str]) -> np.ndarray:
+        agent, world = HierarchicalAgent(config, seed=3), World(seed=3)
+        state, world_state = agent.rng.bit_generator.state, world.rng.bit_generator.state
+        trainer.pretrain(agent, world, names, 12, show=False)
+        assert agent.rng.bit_generator.state == state  # the game's draws are untouched
+        assert world.rng.bit_generator.state == world_state
+        assert all(r.learner.rng is agent.rng for r in agent.skills.values())
+        return agent.skills['turnBall'].learner.weights.copy()
+
+    alone = turn_weights(AgentConfig(), ['turnBall'])
+    assert alone.any()  # it learned something
+    changed = AgentConfig(skill_overrides=(('approachBall', APPROACH_FINGER_GAP),))
+    for names in (['approachBall', 'searchBall', 'turnBall'], ['searchBall', 'turnBall']):
+        assert np.array_equal(turn_weights(AgentConfig(), names), alone)
+        assert np.array_equal(turn_weights(changed, names), alone)
+    other = HierarchicalAgent(seed=3)
+    trainer.pretrain(other, World(seed=4), ['turnBall'], 12, show=False)
+    assert not np.array_equal(other.skills['turnBall'].learner.weights, alone)  # the seed's
 
 
 def test_a_stop_request_is_a_flag_then_an_interrupt() -> None:

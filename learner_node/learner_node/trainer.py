@@ -19,6 +19,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from learner_node.checkpoint import CheckpointError, load, save
 from learner_node.driver import DriverCommand, EpisodeSummary, LearnerDriver
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent
@@ -235,6 +237,10 @@ def train(agent: HierarchicalAgent, world: World, scenario: str, episodes: int,
 RATE_WINDOW = 100
 """Pre-training reports each skill's success over this many of its last executions."""
 
+PRETRAINING_STREAM = 0x5EED_5C11
+"""A tag mixed into the pre-training seeds (``pretraining_seeds``), so that no other use of a
+(seed, skill index) pair draws the same numbers."""
+
 
 @dataclass(frozen=True)
 class SuccessRate:
@@ -252,31 +258,59 @@ class SuccessRate:
                 f'judged executions{cut}')
 
 
+def pretraining_seeds(seed: int, name: str) -> tuple[int, int]:
+    """The seeds of skill ``name``'s pre-training world and of its learner's draws there.
+
+    Drawn from ``seed`` and the skill's place in ``SKILL_NAMES``, so that a skill's pre-training
+    sees the same draws whichever skills are pre-trained before it and however they are
+    defined: an ablation of one skill then changes that skill alone.
+    """
+    world_seed, learner_seed = np.random.SeedSequence(
+        (PRETRAINING_STREAM, seed, SKILL_NAMES.index(name))).generate_state(2)
+    return int(world_seed), int(learner_seed)
+
+
 def pretrain(agent: HierarchicalAgent, world: World, names: list[str], executions: int,
              show: bool = True,
              stop: Callable[[], bool] | None = None) -> dict[str, SuccessRate]:
     """Pre-train skills alone in their scenarios; each skill's success over its last 100.
 
-    ``executions`` per skill, times the skill's ``pretrain_factor``. ``stop``, asked before
-    each execution, ends it early between two executions (the skills not begun are left out).
+    ``executions`` per skill, times the skill's ``pretrain_factor``. Each skill plays in a
+    world of ``world``'s configuration and draws its exploration from a generator of its own,
+    both seeded by ``pretraining_seeds`` from ``world.seed``; ``world`` itself and the agent's
+    generator are left as they were. ``stop``, asked before each execution, ends it early
+    between two executions (the skills not begun are left out).
     """
     rates = {}
     for name in names:
         if stop is not None and stop():
             break
-        budget = executions * agent.skills[name].skill.pretrain_factor
-        bar = ProgressBar(budget, f'{name:13s}', show, unit=' executions')
-        recent: deque[str] = deque(maxlen=RATE_WINDOW)
-        for i in range(budget):
-            if stop is not None and stop():
-                break
-            recent.append(run_skill(world, agent, name))
-            judged = len(recent) - recent.count('cut')
-            rate = recent.count('success') / max(1, judged)
-            bar.update(i + 1, f'success {100 * rate:5.1f} %')
-        rates[name] = SuccessRate(recent.count('success'), len(recent) - recent.count('cut'),
-                                  recent.count('cut'))
+        world_seed, learner_seed = pretraining_seeds(world.seed, name)
+        skill_world = World(world.config, seed=world_seed)
+        learner = agent.skills[name].learner
+        learner.rng = np.random.default_rng(learner_seed)
+        try:
+            rates[name] = _pretrain_skill(agent, skill_world, name, show, stop, executions)
+        finally:
+            learner.rng = agent.rng
     return rates
+
+
+def _pretrain_skill(agent: HierarchicalAgent, world: World, name: str, show: bool,
+                    stop: Callable[[], bool] | None, executions: int) -> SuccessRate:
+    """One skill's pre-training executions in ``world`` (see ``pretrain``)."""
+    budget = executions * agent.skills[name].skill.pretrain_factor
+    bar = ProgressBar(budget, f'{name:13s}', show, unit=' executions')
+    recent: deque[str] = deque(maxlen=RATE_WINDOW)
+    for i in range(budget):
+        if stop is not None and stop():
+            break
+        recent.append(run_skill(world, agent, name))
+        judged = len(recent) - recent.count('cut')
+        rate = recent.count('success') / max(1, judged)
+        bar.update(i + 1, f'success {100 * rate:5.1f} %')
+    return SuccessRate(recent.count('success'), len(recent) - recent.count('cut'),
+                       recent.count('cut'))
 
 
 def _parser() -> argparse.ArgumentParser:

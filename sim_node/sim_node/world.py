@@ -89,6 +89,8 @@ class World:
                  source: str = 'sim/learner') -> None:
         self.config = config or WorldConfig()
         self.source = source
+        self.seed = seed
+        """The seed of the draws since the world was made or last ``reseed``."""
         self.rng = np.random.default_rng(seed)
         self.noise = Noise(self.rng)
         self.perception = Perception(self.config.sensor, self.noise)
@@ -126,6 +128,7 @@ class World:
 
     def reseed(self, seed: int) -> None:
         """Restart every random draw (placements, noise, kicks) from a seed."""
+        self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.noise = Noise(self.rng)
         self.perception = Perception(self.config.sensor, self.noise)

@@ -289,23 +289,32 @@ def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
     Skills are pre-trained alone (world ``seed``; shared through ``pretrained_dir`` with the
     other experiments' learners of that seed), then frozen; scenarios are played in a world
     of seed ``seed + 1000`` and the game in one of ``seed + 2000``, so learned and hand-coded
-    skills meet the same situations.
+    skills meet the same situations. Each scenario and each game variant starts from the same
+    state of the agent's generator (which breaks the ties of greedy choices), so that no
+    variant's draws depend on the variants played before it.
     """
     agent = pretrained_agent(seed, pretrain_executions, AgentConfig(), kicker, pretrained_dir)
     config = WorldConfig(kicker=kicker)
     freeze(agent)
+    draws = agent.rng.bit_generator.state
+
+    def restart(offset: int) -> World:
+        """A world of seed ``seed + offset``, the agent's generator set back to ``draws``."""
+        agent.rng.bit_generator.state = draws
+        return World(config, seed=seed + offset)
+
     scenarios = {}
     for name in SKILL_NAMES:
         scenarios[name] = {
-            who: asdict(scenario_stats(World(config, seed=seed + 1000), agent, name, executions,
+            who: asdict(scenario_stats(restart(1000), agent, name, executions,
                                        handcoded=who == 'handcoded'))
             for who in ('learned', 'handcoded')}
     variants = {'all_handcoded': (), 'all_learned': SKILL_NAMES,
                 **{f'only_{name}': (name,) for name in SKILL_NAMES}}
     game, executions = {}, {}
     for variant, learned in variants.items():
-        returns, played = handcoded_choice_returns(World(config, seed=seed + 2000), agent,
-                                                   learned, episodes)
+        returns, played = handcoded_choice_returns(restart(2000), agent, learned,
+                                                   episodes)
         game[variant] = float(returns.mean())
         executions[variant] = {name: asdict(played[name]) for name in SKILL_NAMES
                                if name in played and (len(learned) != 1 or name in learned)}
