@@ -139,6 +139,23 @@ def test_a_skill_pre_trains_alike_whichever_skills_come_before_it() -> None:
     assert not np.array_equal(other.skills['turnBall'].learner.weights, alone)  # the seed's
 
 
+def test_pre_training_resumed_draws_anew(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A second round of pre-training (as from a checkpoint) does not replay the first's starts."""
+    seeds = []
+
+    class Recorded(World):
+        def __init__(self, *args, seed: int = 0, **kwargs) -> None:
+            seeds.append(seed)
+            super().__init__(*args, seed=seed, **kwargs)
+
+    monkeypatch.setattr(trainer, 'World', Recorded)
+    agent = HierarchicalAgent(seed=3)
+    for _ in range(2):
+        trainer.pretrain(agent, World(seed=3), ['turnBall'], 5, show=False)
+    assert seeds[0] == trainer.pretraining_seeds(3, 'turnBall', 0)[0]
+    assert agent.skills['turnBall'].steps > 0 and seeds[1] != seeds[0]
+
+
 def test_a_stop_request_is_a_flag_then_an_interrupt() -> None:
     before = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
     with StopRequest() as stop:

@@ -258,15 +258,17 @@ class SuccessRate:
                 f'judged executions{cut}')
 
 
-def pretraining_seeds(seed: int, name: str) -> tuple[int, int]:
+def pretraining_seeds(seed: int, name: str, done: int) -> tuple[int, int]:
     """The seeds of skill ``name``'s pre-training world and of its learner's draws there.
 
     Drawn from ``seed`` and the skill's place in ``SKILL_NAMES``, so that a skill's pre-training
     sees the same draws whichever skills are pre-trained before it and however they are
-    defined: an ablation of one skill then changes that skill alone.
+    defined: an ablation of one skill then changes that skill alone. ``done``, the actions the
+    skill took before (0 for a fresh learner; a trailing 0 adds nothing to a ``SeedSequence``),
+    makes pre-training resumed from a checkpoint draw anew instead of repeating its start.
     """
     world_seed, learner_seed = np.random.SeedSequence(
-        (PRETRAINING_STREAM, seed, SKILL_NAMES.index(name))).generate_state(2)
+        (PRETRAINING_STREAM, seed, SKILL_NAMES.index(name), done)).generate_state(2)
     return int(world_seed), int(learner_seed)
 
 
@@ -285,9 +287,10 @@ def pretrain(agent: HierarchicalAgent, world: World, names: list[str], execution
     for name in names:
         if stop is not None and stop():
             break
-        world_seed, learner_seed = pretraining_seeds(world.seed, name)
+        runner = agent.skills[name]
+        world_seed, learner_seed = pretraining_seeds(world.seed, name, runner.steps)
         skill_world = World(world.config, seed=world_seed)
-        learner = agent.skills[name].learner
+        learner = runner.learner
         learner.rng = np.random.default_rng(learner_seed)
         try:
             rates[name] = _pretrain_skill(agent, skill_world, name, show, stop, executions)
