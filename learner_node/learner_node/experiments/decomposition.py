@@ -286,12 +286,12 @@ def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
             pretrained_dir: str | Path | None = None) -> dict:
     """Every measure of the skills experiment for one seed, as plain numbers.
 
-    Skills are pre-trained alone (world ``seed``; shared through ``pretrained_dir`` with the
-    other experiments' learners of that seed), then frozen; scenarios are played in a world
-    of seed ``seed + 1000`` and the game in one of ``seed + 2000``, so learned and hand-coded
-    skills meet the same situations. Each scenario and each game variant starts from the same
-    state of the agent's generator (which breaks the ties of greedy choices), so that no
-    variant's draws depend on the variants played before it.
+    Skills are pre-trained alone (seed ``seed``, each skill on draws of its own; shared through
+    ``pretrained_dir`` with the other experiments' learners of that seed), then frozen;
+    scenarios are played in a world of seed ``seed + 1000`` and the game in one of
+    ``seed + 2000``, so learned and hand-coded skills meet the same situations. Each scenario
+    and each game variant starts from the same state of the agent's generator (which breaks
+    the ties of greedy choices), so that no variant's draws depend on the variants before it.
     """
     agent = pretrained_agent(seed, pretrain_executions, AgentConfig(), kicker, pretrained_dir)
     config = WorldConfig(kicker=kicker)
