@@ -34,6 +34,8 @@ from sim_node.scenarios import (
     NEAR_KEEPER,
     PINNED_SHARE,
     SCENARIOS,
+    TURN_DOMAIN,
+    TURN_FROM_BEHIND,
     approach_loose_ball,
     reset,
 )
@@ -398,8 +400,8 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
         assert world.episode_timeout == SCENARIOS[name].timeout
         if name in {'approachBall', 'approachBallNearKeeper', 'approachBallLoose'}:
             assert model.ball_visible or world.step(0.0, 0.0).ball_visible
-        if name in {'turnBall', 'dribbleBall', 'dribbleBallNear', 'shootGoal', 'shootGoalUnderWay',
-                    'shootAway', 'shootAwayFacingAnywhere'}:
+        if name in {'turnBall', 'turnBallInDomain', 'dribbleBall', 'dribbleBallNear',
+                    'shootGoal', 'shootGoalUnderWay', 'shootAway', 'shootAwayFacingAnywhere'}:
             assert model.ball_in_fingers
         if name in {'freeFromStall', 'freeFromStallAtKeeper', 'freeFromStallBlocked',
                     'freeFromStallPinned'}:
@@ -408,6 +410,22 @@ def test_scenarios_place_a_valid_start(name: str) -> None:
             rx, ry, heading = world.learner.pose
             away = math.atan2(ry, rx + f.half_length)
             assert abs(wrap_angle(heading - away)) <= math.pi / 2
+
+
+def test_the_turn_starts_from_behind_and_its_variant_anywhere_in_its_domain() -> None:
+    """The turn's scenario starts past 90 degrees off the goal, its variant's from 10."""
+    behind, domain = World(seed=3), World(seed=3)
+    off_goal: dict[str, list[float]] = {'turnBall': [], 'turnBallInDomain': []}
+    for _ in range(300):
+        for name, world in (('turnBall', behind), ('turnBallInDomain', domain)):
+            reset(world, name)
+            x, y, heading = world.learner.pose
+            goal = math.atan2(-y, world.config.field.half_length - x)
+            off_goal[name].append(abs(wrap_angle(heading - goal)))
+        assert behind.learner.pose[:2] == domain.learner.pose[:2]
+    assert min(off_goal['turnBall']) >= TURN_FROM_BEHIND[0] - 1e-9
+    assert TURN_DOMAIN[0] - 1e-9 <= min(off_goal['turnBallInDomain']) < math.radians(15)
+    assert 0.35 < np.mean(np.array(off_goal['turnBallInDomain']) < math.pi / 2) < 0.6
 
 
 def test_a_robot_carrying_the_ball_loses_it_braking_and_keeps_it_driving_on() -> None:

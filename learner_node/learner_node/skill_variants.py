@@ -126,6 +126,10 @@ APPROACH_ARRIVAL_LEVEL = replace(SKILLS['approachBall'], v_levels=(0.0, 0.3, 0.5
 """Tried in its scenario, not adopted (the ablation's ``approach_arrival_level``): a speed level
 of 0.5 m/s, two noise sigmas of the measured speed below the hand-over's 0.6, instead of 0.6,
 which arrives at the limit. 1.26x the hand-coded cycles (10 seeds, ``tools/skill_scan.py``)."""
+TURN_IN_DOMAIN = replace(SKILLS['turnBall'], scenario='turnBallInDomain')
+"""Tried, not adopted (the ablation's ``turn_in_domain``; README, "Tried, not adopted: turnBall
+pre-trained across its domain"): pre-trained from 10 to 180 degrees off the goal, the whole of
+its domain, instead of from behind (more than 90 degrees off) only."""
 TURN_SPEED_FITTED = replace(SKILLS['turnBall'], dims=(_TURN_AIM, _OMEGA, _HELD_SPEED))
 """Tried in its scenario, not adopted (the ablation's ``turn_speed_fitted``): turnBall's speed in
 0.2 m/s tiles over the hand-over speeds, instead of 0.5 m/s tiles over +-1 m/s."""

@@ -239,9 +239,26 @@ def search_ball(world: World) -> None:
     raise RuntimeError('searchBall: no placement with the ball out of view')
 
 
+TURN_FROM_BEHIND = (math.pi / 2, math.pi)
+"""How far from the goal (radians, either way) turnBall's scenario starts the learner facing."""
+TURN_DOMAIN = (math.radians(10.0), math.pi)
+"""The same across the whole of turnBall's domain, which begins where its goal ends (10
+degrees, learner_node's ``AIMED``): the game hands it the ball anywhere in it (under the
+hand-coded choice, seed 6 of the skills experiment, 184 of its 353 executions began less than
+90 degrees off)."""
+
+
 def turn_ball(world: World) -> None:
     """Ball between the fingers, the learner facing more than 90 degrees away from the goal."""
-    _turn(world, (0.0, 0.0))
+    _turn(world, TURN_FROM_BEHIND, (0.0, 0.0))
+
+
+def turn_ball_in_domain(world: World) -> None:
+    """``turn_ball`` facing anywhere in turnBall's domain (``TURN_DOMAIN``), with the same poses.
+
+    The scenario of ``TURN_IN_DOMAIN`` (learner_node's skill variants), tried and not adopted.
+    """
+    _turn(world, TURN_DOMAIN, (0.0, 0.0))
 
 
 def turn_ball_under_way(world: World) -> None:
@@ -250,12 +267,12 @@ def turn_ball_under_way(world: World) -> None:
     The scenario of ``TURN_DRIVES_ON`` (learner_node's skills): in the game approachBall hands
     turnBall the ball at a median 0.45 m/s, where braking to the turn's 0.3 m/s loses it.
     """
-    _turn(world, ARRIVAL_SPEED)
+    _turn(world, TURN_FROM_BEHIND, ARRIVAL_SPEED)
 
 
-def _turn(world: World, speed: tuple[float, float]) -> None:
+def _turn(world: World, off_goal: tuple[float, float], speed: tuple[float, float]) -> None:
     def heading(x: float, y: float) -> float:
-        offset = _uniform(world, math.pi / 2, math.pi) * (1 if world.rng.random() < 0.5 else -1)
+        offset = _uniform(world, *off_goal) * (1 if world.rng.random() < 0.5 else -1)
         return _goal_angle(world, x, y) + offset
     _ball_with_learner(world, (-2.0, 2.5), heading, speed)
 
@@ -521,6 +538,8 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
              'just left the fingers', 20.0, approach_ball_or_loose),
     Scenario('searchBall', 'find a ball out of view', 30.0, search_ball),
     Scenario('turnBall', 'turn with the ball towards the goal', 15.0, turn_ball),
+    Scenario('turnBallInDomain', 'turn with the ball towards the goal, from anywhere 10 to 180 '
+             'degrees off', 15.0, turn_ball_in_domain),
     Scenario('turnBallUnderWay', 'turn with the ball towards the goal, handed it under way',
              15.0, turn_ball_under_way),
     Scenario('dribbleBall', 'dribble the ball to a shot position', 25.0, dribble_ball),

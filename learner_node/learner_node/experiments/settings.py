@@ -44,6 +44,7 @@ from learner_node.skill_variants import (
     SHOOT_AWAY_FACING_ANYWHERE,
     SHOT_BLOCKED_RUNS_ON,
     TURN_DRIVES_ON,
+    TURN_IN_DOMAIN,
     TURN_SEES_WALL,
     TURN_SPEED_FITTED,
 )
@@ -303,6 +304,8 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('approachBall', APPROACH_ARRIVAL_LEVEL),))),
         'turn_speed_fitted': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('turnBall', TURN_SPEED_FITTED),))),
+        'turn_in_domain': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('turnBall', TURN_IN_DOMAIN),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
