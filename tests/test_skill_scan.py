@@ -5,11 +5,13 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
+from dataclasses import asdict
 from pathlib import Path
 from types import ModuleType
 
 import pytest
 
+from learner_node.experiments.decomposition import measure
 from learner_node.skill_variants import APPROACH_FINGER_GAP, TURN_SPEED_FITTED
 from learner_node.skills import SKILLS
 
@@ -58,3 +60,18 @@ def test_the_command_rejects_a_variant_of_another_skill(capsys: pytest.CaptureFi
     with pytest.raises(SystemExit):
         _tool().main(['approachBall', '--variants', 'turn_speed_fitted'])
     assert 'not variants of approachBall alone: turn_speed_fitted' in capsys.readouterr().err
+
+
+def test_a_designs_game_alone_is_the_skills_experiments_game_of_it() -> None:
+    """The scan pre-trains one skill and plays one variant: the experiment's numbers anyway.
+
+    Barely trained, the skill breaks most ties of its greedy choice with the agent's generator,
+    so the game must start from the state the experiment starts it from, whatever the scenario
+    runs before it drew.
+    """
+    scanned = _tool().scan(SKILLS['turnBall'], seed=2, executions=1, starts=3, episodes=2)
+    measured = measure(seed=2, pretrain_executions=1, executions=1, episodes=2)
+    assert scanned.game_return == measured['game']['only_turnBall']
+    assert asdict(scanned.game) == measured['game_executions']['only_turnBall']['turnBall']
+    assert math.isnan(_tool().scan(SKILLS['turnBall'], seed=2, executions=1,
+                                   starts=3).game_return)

@@ -15,6 +15,12 @@ both won at least once). A quick look at a skill's design before its game is mea
     .venv/bin/python tools/skill_scan.py approachBall --variants approach_finger_gap --seeds 10
 
 (``--variants`` defaults to every variant of the skill; ``--seed-base N`` starts at seed N.)
+With ``--game 200`` each design also plays the skills experiment's game of that skill alone
+(``only_<skill>``: the hand-coded choice, this skill learned, the others hand-coded; world seed
+k + 2000), with the same numbers as that experiment's for the same seed, at a fraction of its
+cost (it pre-trains the one skill and plays one game variant of nine): the mean return, the
+skill's timeouts and cycles an episode, and a paired one-sided t-test that the design returns
+more than the adopted one (about 60 s a seed and design for turnBall).
 """
 
 from __future__ import annotations
@@ -25,7 +31,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learner_node.experiments.decomposition import MEASURED_IN, tally
+from learner_node.experiments.decomposition import (
+    MEASURED_IN,
+    GameExecutions,
+    handcoded_choice_returns,
+    tally,
+)
 from learner_node.experiments.settings import PRETRAIN_EXECUTIONS, VARIANTS
 from learner_node.hierarchy import AgentConfig, HierarchicalAgent, freeze
 from learner_node.skills import SKILL_NAMES, SKILLS, Skill
@@ -54,6 +65,11 @@ class Scan:
 
     learned: tuple[Execution, ...]
     handcoded: tuple[Execution, ...]
+    game_return: float = math.nan
+    """Mean return per episode of the skills experiment's game of this skill alone (nan: not
+    played)."""
+    game: GameExecutions | None = None
+    """The skill's executions in that game (None: not played, or never chosen)."""
 
     @property
     def success(self) -> tuple[float, float]:
@@ -80,13 +96,19 @@ class Scan:
         return sum(a for a, _ in both) / sum(b for _, b in both) if both else math.nan
 
 
-def scan(definition: Skill, seed: int, executions: int, starts: int) -> Scan:
-    """Pre-train ``definition`` alone for seed ``seed``; it and the hand-coded skill's runs."""
+def scan(definition: Skill, seed: int, executions: int, starts: int,
+         episodes: int = 0) -> Scan:
+    """Pre-train ``definition`` alone for seed ``seed``; it and the hand-coded skill's runs.
+
+    With ``episodes``, also the skills experiment's game of the skill alone, from the state of
+    the agent's generator that experiment starts it from (the one after pre-training).
+    """
     name = definition.name
     agent = HierarchicalAgent(AgentConfig(skill_overrides=((name, definition),)), seed=seed)
     pretrain(agent, World(WorldConfig(kicker=NORMAL_KICKER), seed=seed), [name], executions,
              show=False)
     freeze(agent)
+    draws = agent.rng.bit_generator.state
     world = World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + 1000)
     runs = {}
     for handcoded in (False, True):
@@ -95,7 +117,12 @@ def scan(definition: Skill, seed: int, executions: int, starts: int) -> Scan:
             world.reseed((seed + 1000) * 1000 + i)
             played.append(execute_skill(world, agent, name, handcoded, MEASURED_IN.get(name)))
         runs[handcoded] = tuple(played)
-    return Scan(runs[False], runs[True])
+    if not episodes:
+        return Scan(runs[False], runs[True])
+    agent.rng.bit_generator.state = draws
+    returns, games = handcoded_choice_returns(
+        World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + 2000), agent, (name,), episodes)
+    return Scan(runs[False], runs[True], float(returns.mean()), games.get(name))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -110,6 +137,10 @@ def _parser() -> argparse.ArgumentParser:
                         help="pre-training executions (times the design's pretrain_factor)")
     parser.add_argument('--starts', type=int, default=100,
                         help='starts per seed played by each design and the hand-coded skill')
+    parser.add_argument('--game', type=int, default=0, metavar='EPISODES',
+                        help="also play the skills experiment's game of the skill alone for "
+                             'EPISODES episodes a seed (that experiment plays 200; default 0: '
+                             'not played)')
     return parser
 
 
@@ -117,9 +148,10 @@ def main(argv: list[str] | None = None) -> int:
     """Print each design's success, cycles and cycle ratio per seed, and the paired test."""
     parser = _parser()
     args = parser.parse_args(argv)
-    if args.seeds < 1 or args.seed_base < 0 or args.pretrain < 1 or args.starts < 1:
-        parser.error('--seeds, --pretrain and --starts must be positive, --seed-base not '
-                     'negative')
+    if (args.seeds < 1 or args.seed_base < 0 or args.pretrain < 1 or args.starts < 1
+            or args.game < 0):
+        parser.error('--seeds, --pretrain and --starts must be positive, --seed-base and '
+                     '--game not negative')
     known = designs(args.skill)
     asked = list(known) if args.variants is None else [
         ADOPTED, *(v for v in args.variants.split(',') if v != ADOPTED)]
@@ -129,9 +161,12 @@ def main(argv: list[str] | None = None) -> int:
                      f'(known: {", ".join(known)})')
     seeds = range(args.seed_base, args.seed_base + args.seeds)
     ratios: dict[str, list[float]] = {}
+    returns: dict[str, list[float]] = {}
     for name in asked:
-        scans = [scan(known[name], seed, args.pretrain, args.starts) for seed in seeds]
+        scans = [scan(known[name], seed, args.pretrain, args.starts, args.game)
+                 for seed in seeds]
         ratios[name] = [s.ratio for s in scans]
+        returns[name] = [s.game_return for s in scans]
         success = np.mean([s.success for s in scans], axis=0)
         cycles = np.nanmean([s.cycles for s in scans], axis=0)
         line = (f'{name}: success {success[0]:.2f} (hand-coded {success[1]:.2f}), cycles '
@@ -145,7 +180,24 @@ def main(argv: list[str] | None = None) -> int:
             line += (f'; lower than {ADOPTED}: paired one-sided p = {test.p_value:.3f} over '
                      f'{len(both)} seeds')
         print(line, flush=True)
+        if args.game:
+            print(_game_line(name, scans, returns), flush=True)
     return 0
+
+
+def _game_line(name: str, scans: list[Scan], returns: dict[str, list[float]]) -> str:
+    """One design's game of the skill alone over the seeds, tested against the adopted one's."""
+    played = [s.game for s in scans if s.game is not None]
+    line = (f'  {name} in the game alone: return {np.mean(returns[name]):.1f}, per seed '
+            f'{" ".join(f"{r:.1f}" for r in returns[name])}')
+    if played:
+        line += (f'; timeouts {np.mean([g.timeouts for g in played]):.3f}, cycles an episode '
+                 f'{np.mean([g.cycles_per_episode for g in played]):.1f}')
+    if name != ADOPTED and len(returns[name]) > 1:
+        test = greater_paired(returns[name], returns[ADOPTED])
+        gain = float(np.mean(np.subtract(returns[name], returns[ADOPTED])))
+        line += f'; more than {ADOPTED}: {gain:+.1f}, paired one-sided p = {test.p_value:.3f}'
+    return line
 
 
 if __name__ == '__main__':

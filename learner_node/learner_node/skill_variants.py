@@ -129,7 +129,9 @@ which arrives at the limit. 1.26x the hand-coded cycles (10 seeds, ``tools/skill
 TURN_IN_DOMAIN = replace(SKILLS['turnBall'], scenario='turnBallInDomain')
 """Tried, not adopted (the ablation's ``turn_in_domain``; README, "Tried, not adopted: turnBall
 pre-trained across its domain"): pre-trained from 10 to 180 degrees off the goal, the whole of
-its domain, instead of from behind (more than 90 degrees off) only."""
+its domain, instead of from behind (more than 90 degrees off) only. No pre-trained turn then
+goes the long way round from a near aim (6 of 20 seeds did), but alone under the hand-coded
+choice it returns +4.9 (paired p = 0.14, seeds 0-19) and in fig1's game -2.5 (p = 0.14)."""
 TURN_SPEED_FITTED = replace(SKILLS['turnBall'], dims=(_TURN_AIM, _OMEGA, _HELD_SPEED))
 """Tried in its scenario, not adopted (the ablation's ``turn_speed_fitted``): turnBall's speed in
 0.2 m/s tiles over the hand-over speeds, instead of 0.5 m/s tiles over +-1 m/s."""

@@ -256,7 +256,9 @@ def turn_ball(world: World) -> None:
 def turn_ball_in_domain(world: World) -> None:
     """``turn_ball`` facing anywhere in turnBall's domain (``TURN_DOMAIN``), with the same poses.
 
-    The scenario of ``TURN_IN_DOMAIN`` (learner_node's skill variants), tried and not adopted.
+    The scenario of ``TURN_IN_DOMAIN`` (learner_node's skill variants), tried and not adopted:
+    pre-trained from behind only, the turn of some seeds goes the long way round from near aims,
+    which this mends without a measurable gain in the game.
     """
     _turn(world, TURN_DOMAIN, (0.0, 0.0))
 
