@@ -36,6 +36,7 @@ from learner_node.skills import (
     _way_to_ball_blocked,
 )
 from learner_node.tilecoding import Dimension
+from sim_node.handcoded import AIM_TOLERANCE, aim_angle
 from worldmodel_node.features import Features
 
 APPROACH_DIMS_FITTED = (Dimension('ball_dist', 0.0, 4.0, 16), _AHEAD,
@@ -181,6 +182,24 @@ goal were never visited there, and it freed the robot in 0.67 of its game starts
 FREE_BY_POSE_AT_KEEPER = replace(FREE_BY_POSE, scenario='freeFromStallAtKeeper')
 """``FREE_BY_POSE`` pre-trained as freeFromStall is, half its executions at the keeper (the
 ablation's ``free_by_pose_at_keeper``): what the scenario alone buys."""
+def _aimed_to_shoot(f: Features, p: Progress) -> bool:
+    """In range and aimed within the hand-coded shot's own tolerance, slow enough to hand over."""
+    return _in_shooting_range(f, p) and abs(aim_angle(f)) < AIM_TOLERANCE
+
+
+DRIBBLE_AIMED_TO_SHOOT = replace(SKILLS['dribbleBall'], success=_aimed_to_shoot)
+"""Tried in its scenario and its game alone, not adopted (the ablation's
+``dribble_aimed_to_shoot``; README, "Tried, not adopted: dribbleBall aimed for the shot"):
+handing over a ball aimed within 4 degrees (the hand-coded shot's tolerance) instead of 10.
+The shot after a hand-over 0-2 degrees off succeeds in 0.97-0.99 of its executions, 6-10 off in
+0.17-0.32, and the learned dribble hands over anywhere within 10. Alone under the hand-coded
+choice +1.0 (paired p = 0.36, seeds 0-9): aiming to 4 costs the cycles the shots save."""
+DRIBBLE_AIM_FINE = replace(DRIBBLE_AIMED_TO_SHOOT, dims=(
+    SKILLS['dribbleBall'].dims[0], Dimension('aim_angle', -PI, PI, 36, wrap=True),
+    SKILLS['dribbleBall'].dims[2]))
+"""``DRIBBLE_AIMED_TO_SHOOT`` seeing its aim in 10 degree tiles instead of 30 (the ablation's
+``dribble_aim_fine``), tried the same way, not adopted: +1.1 (p = 0.41), and with the same
+budget it succeeds in 0.82 of its scenario's executions against 0.97."""
 DRIBBLE_TO_RANGE = replace(SKILLS['dribbleBall'], success=_in_shooting_range,
                            scenario='dribbleBallNear')
 """The dribbleBall before it had to hand over a shot position: done in range, aimed or not,

@@ -35,6 +35,8 @@ from learner_node.skill_variants import (
     APPROACH_SEES_KEEPER,
     APPROACH_WHILE_STALLED,
     CLEARANCE_BLOCKED_RUNS_ON,
+    DRIBBLE_AIM_FINE,
+    DRIBBLE_AIMED_TO_SHOOT,
     DRIBBLE_TO_RANGE,
     FREE_BACKS_OFF,
     FREE_BY_POSE,
@@ -306,6 +308,10 @@ VARIANTS: dict[str, dict[str, Setting]] = {
             skill_overrides=(('turnBall', TURN_SPEED_FITTED),))),
         'turn_in_domain': Setting('goalkeeper', AgentConfig(
             skill_overrides=(('turnBall', TURN_IN_DOMAIN),))),
+        'dribble_aimed_to_shoot': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('dribbleBall', DRIBBLE_AIMED_TO_SHOOT),))),
+        'dribble_aim_fine': Setting('goalkeeper', AgentConfig(
+            skill_overrides=(('dribbleBall', DRIBBLE_AIM_FINE),))),
     },
 }
 """The tasks of each experiment that plays games: variant name -> setting."""
