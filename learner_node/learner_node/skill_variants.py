@@ -193,7 +193,8 @@ DRIBBLE_AIMED_TO_SHOOT = replace(SKILLS['dribbleBall'], success=_aimed_to_shoot)
 handing over a ball aimed within 4 degrees (the hand-coded shot's tolerance) instead of 10.
 The shot after a hand-over 0-2 degrees off succeeds in 0.97-0.99 of its executions, 6-10 off in
 0.17-0.32, and the learned dribble hands over anywhere within 10. Alone under the hand-coded
-choice +1.0 (paired p = 0.36, seeds 0-9): aiming to 4 costs the cycles the shots save."""
+choice +1.0 (paired p = 0.36, seeds 0-9): aiming to 4 costs the cycles the shots save. In
+fig1's game -0.9 over the last 100 episodes (two-sided p = 0.36)."""
 DRIBBLE_AIM_FINE = replace(DRIBBLE_AIMED_TO_SHOOT, dims=(
     SKILLS['dribbleBall'].dims[0], Dimension('aim_angle', -PI, PI, 36, wrap=True),
     SKILLS['dribbleBall'].dims[2]))
