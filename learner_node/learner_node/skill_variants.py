@@ -182,6 +182,8 @@ goal were never visited there, and it freed the robot in 0.67 of its game starts
 FREE_BY_POSE_AT_KEEPER = replace(FREE_BY_POSE, scenario='freeFromStallAtKeeper')
 """``FREE_BY_POSE`` pre-trained as freeFromStall is, half its executions at the keeper (the
 ablation's ``free_by_pose_at_keeper``): what the scenario alone buys."""
+
+
 def _aimed_to_shoot(f: Features, p: Progress) -> bool:
     """In range and aimed within the hand-coded shot's own tolerance, slow enough to hand over."""
     return _in_shooting_range(f, p) and abs(aim_angle(f)) < AIM_TOLERANCE
