@@ -32,7 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from learner_node.experiments.decomposition import (
+    GAME_WORLD_OFFSET,
     MEASURED_IN,
+    SCENARIO_WORLD_OFFSET,
     GameExecutions,
     handcoded_choice_returns,
     tally,
@@ -109,19 +111,20 @@ def scan(definition: Skill, seed: int, executions: int, starts: int,
              show=False)
     freeze(agent)
     draws = agent.rng.bit_generator.state
-    world = World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + 1000)
+    world = World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + SCENARIO_WORLD_OFFSET)
     runs = {}
     for handcoded in (False, True):
         played = []
         for i in range(starts):
-            world.reseed((seed + 1000) * 1000 + i)
+            world.reseed((seed + SCENARIO_WORLD_OFFSET) * 1000 + i)
             played.append(execute_skill(world, agent, name, handcoded, MEASURED_IN.get(name)))
         runs[handcoded] = tuple(played)
     if not episodes:
         return Scan(runs[False], runs[True])
     agent.rng.bit_generator.state = draws
     returns, games = handcoded_choice_returns(
-        World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + 2000), agent, (name,), episodes)
+        World(WorldConfig(kicker=NORMAL_KICKER), seed=seed + GAME_WORLD_OFFSET), agent, (name,),
+        episodes)
     return Scan(runs[False], runs[True], float(returns.mean()), games.get(name))
 
 

@@ -59,6 +59,11 @@ class ScenarioStats:
     """Executions judged."""
 
 
+SCENARIO_WORLD_OFFSET = 1000
+"""The skills experiment plays the scenarios of seed k in a world of seed k + this."""
+GAME_WORLD_OFFSET = 2000
+"""And its game variants in a world of seed k + this."""
+
 MEASURED_IN = {'approachBall': 'approachBall'}
 """Skills measured in a fixed scenario, whatever scenario their definition pre-trains in:
 approachBall from balls in view anywhere, where its cycles target was set, so that a design
@@ -288,10 +293,11 @@ def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
 
     Skills are pre-trained alone (seed ``seed``, each skill on draws of its own; shared through
     ``pretrained_dir`` with the other experiments' learners of that seed), then frozen;
-    scenarios are played in a world of seed ``seed + 1000`` and the game in one of
-    ``seed + 2000``, so learned and hand-coded skills meet the same situations. Each scenario
-    and each game variant starts from the same state of the agent's generator (which breaks
-    the ties of greedy choices), so that no variant's draws depend on the variants before it.
+    scenarios are played in a world of seed ``seed + SCENARIO_WORLD_OFFSET`` and the game in
+    one of ``seed + GAME_WORLD_OFFSET``, so learned and hand-coded skills meet the same
+    situations. Each scenario and each game variant starts from the same state of the agent's
+    generator (which breaks the ties of greedy choices), so that no variant's draws depend on
+    the variants before it.
     """
     agent = pretrained_agent(seed, pretrain_executions, AgentConfig(), kicker, pretrained_dir)
     config = WorldConfig(kicker=kicker)
@@ -306,14 +312,14 @@ def measure(seed: int, pretrain_executions: int, executions: int, episodes: int,
     scenarios = {}
     for name in SKILL_NAMES:
         scenarios[name] = {
-            who: asdict(scenario_stats(restart(1000), agent, name, executions,
+            who: asdict(scenario_stats(restart(SCENARIO_WORLD_OFFSET), agent, name, executions,
                                        handcoded=who == 'handcoded'))
             for who in ('learned', 'handcoded')}
     variants = {'all_handcoded': (), 'all_learned': SKILL_NAMES,
                 **{f'only_{name}': (name,) for name in SKILL_NAMES}}
     game, executions = {}, {}
     for variant, learned in variants.items():
-        returns, played = handcoded_choice_returns(restart(2000), agent, learned,
+        returns, played = handcoded_choice_returns(restart(GAME_WORLD_OFFSET), agent, learned,
                                                    episodes)
         game[variant] = float(returns.mean())
         executions[variant] = {name: asdict(played[name]) for name in SKILL_NAMES
